@@ -2,7 +2,10 @@
 # backend and protocol engine is a library of its own beside the others.
 add_library(marca_hal_api INTERFACE)
 add_library(marca::hal_api ALIAS marca_hal_api)
-target_include_directories(marca_hal_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The snapshot carries the human channel's plain message structs (hmi.hpp and
+# the device ids/reject enums it names); only their declarations are used here.
+target_include_directories(marca_hal_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/hmi/include ${CMAKE_CURRENT_SOURCE_DIR}/devices/include)
 target_link_libraries(marca_hal_api INTERFACE marca::rt)
 
 foreach(sub can canopen devices canhal null hmi)

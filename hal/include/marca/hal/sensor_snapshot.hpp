@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "marca/hal/hmi/hmi.hpp"
+
 namespace marca::hal {
 
 // CiA 402 power states as the HAL reports them (decoded from the statusword).
@@ -87,6 +89,31 @@ enum JoystickButton : std::uint16_t {
   kButtonMode = 1u << 4,
 };
 
+// The human channel (hal/hmi, node 5's 0x285 replies and 0x385 commands) as
+// decoded this cycle. Bounded: what does not fit stays in the HAL's queue for
+// the next cycle (counted in `deferred`), it is never dropped silently.
+inline constexpr std::size_t kHumanPerCycle = 4;
+struct HumanInbox {
+  std::array<hmi::Reply, kHumanPerCycle> replies{};
+  std::uint8_t reply_count{0};
+  std::array<hmi::UserCommand, kHumanPerCycle> commands{};
+  std::uint8_t command_count{0};
+  std::uint32_t deferred{0};  // messages left for a later cycle (running total)
+  std::uint32_t rejected{0};  // malformed / repeated frames refused by the decoder (running total)
+};
+
+// Prompts for the person this cycle (encoded onto 0x205 by the HAL). The
+// agents number them; the HAL sends them in order, safety frames first.
+struct HumanOutbox {
+  std::array<hmi::Prompt, kHumanPerCycle> prompts{};
+  std::uint8_t prompt_count{0};
+  [[nodiscard]] bool push(const hmi::Prompt& p) noexcept {
+    if (prompt_count >= prompts.size()) return false;
+    prompts[prompt_count++] = p;
+    return true;
+  }
+};
+
 struct SensorSnapshot {
   std::int64_t stamp_ns{0};  // time of this read(), on the loop's clock
   std::array<WheelState, kWheelCount> wheels{};
@@ -96,6 +123,7 @@ struct SensorSnapshot {
   std::array<bool, kDeviceCount> alive{};  // device heartbeat/data seen within its timeout
   bool bus_ok{false};                      // transport error-active or warning (not passive/off)
   bool drives_trusted{false};              // the HAL still trusts its view of both drives
+  HumanInbox human{};                      // the person's replies and commands this cycle
 };
 
 struct WheelCommand {
@@ -106,6 +134,7 @@ struct ActuatorCommand {
   std::array<WheelCommand, kWheelCount> wheels{};
   bool enable{false};      // drives in Operation enabled (false: disable sequence)
   bool quick_stop{false};  // latch quick stop on both drives (wins over enable)
+  HumanOutbox human{};     // prompts for the person (sent even while stopped)
 };
 
 }  // namespace marca::hal
