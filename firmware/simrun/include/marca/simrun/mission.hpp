@@ -17,12 +17,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "marca/sim/geometry.hpp"
 #include "marca/sim/scenario.hpp"
+
+namespace marca::agents::cas {
+class SmartSelector;
+}
 
 namespace marca::simrun {
 
@@ -52,6 +57,16 @@ struct MissionOptions {
   double settle_s{0.5};
   // Progress on stderr: a single updating line on a TTY, else a line every 10 s.
   bool progress{true};
+  // The Navigational Agent's Smart Selector; null = the paper's intuitive rule.
+  // The caller owns it and may keep it across runs (learning over episodes).
+  agents::cas::SmartSelector* nav_selector{nullptr};
+  // Called once on the loaded, cross-checked scenario before the run (the
+  // experiment varies start, goal, people and battery this way). It must keep
+  // names valid; the runner re-checks the start pose and the goal.
+  std::function<void(sim::ScenarioWorld&)> tweak;
+  // Write trajectory.csv / acl.log / summary.json / route.csv (off: only the
+  // returned summary, for the experiment's many episodes).
+  bool write_files{true};
 };
 
 // What the controller did about one injected fault.
@@ -91,7 +106,9 @@ struct MissionSummary {
   double path_length_m{0.0};  // the runner's grid path
   std::uint64_t human_interventions{0};
   std::vector<std::pair<std::string, double>> skill_time_s;
-  double total_reward{0.0};
+  double total_reward{0.0};          // sum of the Navigational reward over the decision steps
+  std::uint64_t decisions{0};        // Smart Selector decisions (decision steps)
+  std::vector<std::pair<std::string, std::uint64_t>> unit_choices;  // per skill unit: decisions that picked it
   std::vector<FaultRecord> faults;
   std::uint64_t cycles{0};
   std::uint64_t safety_stops{0};
