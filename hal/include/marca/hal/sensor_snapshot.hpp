@@ -100,6 +100,10 @@ struct HumanInbox {
   std::uint8_t command_count{0};
   std::uint32_t deferred{0};  // messages left for a later cycle (running total)
   std::uint32_t rejected{0};  // malformed / repeated frames refused by the decoder (running total)
+  // Accepted messages the HAL lost (its queue full behind a babbling module, or
+  // left over from before activate()): running total. Nonzero means a reply or
+  // command may be missing; the HAL's last_reject() says which.
+  std::uint32_t dropped{0};
 };
 
 // Prompts for the person this cycle (encoded onto 0x205 by the HAL). The
