@@ -13,6 +13,8 @@ PACKAGES=(
   can-utils rt-tests user-mode-linux kmod iproute2 tshark python3 python3-canmatrix
   # plots
   gnuplot-nox
+  # SVG to PNG for marca seqdiag --png
+  librsvg2-bin
 )
 
 missing=()
