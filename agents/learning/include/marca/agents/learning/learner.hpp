@@ -1,0 +1,203 @@
+// TabularLearner: the common base of the learning Smart Selectors (Q-learning,
+// SARSA, Double Q-learning, UCB1). It maps the agent's skill units to actions
+// by name, encodes the SelectorState through a StateSpace, keeps the table(s),
+// visit counts, counters, the seeded PRNG and the last decision's reason, and
+// saves/loads the table crash-safely (docs/learning.md). select() and reward()
+// are the real-time path: no heap, bounded loops. save()/load() are not.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "marca/agents/cas/selector.hpp"
+#include "marca/agents/learning/q_table.hpp"
+#include "marca/agents/learning/rng.hpp"
+#include "marca/agents/learning/state_space.hpp"
+
+namespace marca::agents::learning {
+
+// The numbers are the persisted algorithm ids: never renumber.
+enum class Algorithm : std::uint8_t { kQLearning = 1, kSarsa = 2, kDoubleQ = 3, kUcb = 4 };
+// "q-learning", "sarsa", "double-q", "ucb".
+[[nodiscard]] std::string_view to_string(Algorithm a) noexcept;
+// False (and `out` untouched) for any other name.
+[[nodiscard]] bool algorithm_from_name(std::string_view name, Algorithm& out) noexcept;
+
+// The actions a learner chooses between, named like the skill units that
+// carry them out (static strings). The agent's unit k is action j when
+// units[k]->name() == names[j], whatever order the units were registered in.
+struct ActionSet {
+  std::array<std::string_view, kMaxActions> names{};
+  std::size_t count{0};
+  [[nodiscard]] std::size_t find(std::string_view name) const noexcept;  // count when absent
+};
+
+// Q prior for the default table: Q0(state, action). nullptr: zeros.
+using PriorFn = double (*)(const cas::SelectorState& state, std::size_t action) noexcept;
+
+struct LearnerConfig {
+  // Discount of rule (4) (Q-learning, SARSA, Double Q; UCB ignores it).
+  double gamma{0.9};
+  // Per-pair learning rate alpha = 1 / (1 + n(s,a))^omega, n the updates the
+  // pair had before; omega in (0.5, 1] (Even-Dar & Mansour 2003). Values
+  // outside are clamped into that range.
+  double omega{0.8};
+  // epsilon-greedy: epsilon = max(epsilon_min, epsilon0 * epsilon_decay^decisions).
+  double epsilon0{0.3};
+  double epsilon_min{0.02};
+  double epsilon_decay{0.999};
+  // UCB1 exploration weight: mean + ucb_c * sqrt(2 ln N(s) / n(s,a)). Its unit
+  // is the reward's: about the spread of one decision's reward.
+  double ucb_c{2.0};
+  std::uint64_t seed{0x4d415243'41524c31ULL};
+  // The default table (at construction, reset() and a load with no valid copy).
+  PriorFn prior{nullptr};
+  // Evaluation: greedy choices, no table updates.
+  bool frozen{false};
+};
+using QLearningConfig = LearnerConfig;
+using SarsaConfig = LearnerConfig;
+using DoubleQConfig = LearnerConfig;
+using UcbConfig = LearnerConfig;
+
+struct LearnerCounters {
+  std::uint64_t decisions{0};      // select() calls that chose a unit
+  std::uint64_t explorations{0};   // ... at random (epsilon)
+  std::uint64_t exploitations{0};  // ... greedily
+  std::uint64_t ucb_choices{0};    // ... by the UCB1 index
+  std::uint64_t only_eligible{0};  // ... because one unit was eligible
+  std::uint64_t no_eligible{0};    // select() with nothing to choose
+  std::uint64_t unknown_units{0};  // eligible units whose name is no action (never chosen)
+  std::uint64_t updates{0};        // table updates
+  std::uint64_t frozen_rewards{0}; // rewards ignored in frozen mode
+  std::uint64_t bad_states{0};     // states with a feature out of range or missing
+  std::uint64_t bad_units{0};      // rewards for a unit that maps to no action
+  std::uint64_t bad_rewards{0};    // non-finite rewards (ignored)
+};
+
+// Outcome of save()/load(): `message` names the file(s) and what was wrong.
+struct PersistResult {
+  bool ok{false};
+  std::uint64_t seq{0};       // sequence number written / loaded
+  std::string file{};         // the copy written / loaded
+  bool used_default{false};   // load: no valid copy, the default table is in place
+  std::string message{};
+};
+
+class TabularLearner : public cas::SmartSelector {
+ public:
+  static constexpr std::uint8_t kNoAction = 0xFF;
+  using Table = QTable<kMaxStates, kMaxActions>;
+
+  TabularLearner(const TabularLearner&) = delete;
+  TabularLearner& operator=(const TabularLearner&) = delete;
+  ~TabularLearner() override = default;
+
+  // ---- cas::SmartSelector (real-time) ----
+  [[nodiscard]] cas::UnitChoice select(const cas::SelectorState& state, cas::ActionKind action,
+                                       const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
+                                       const std::array<bool, cas::kSkillUnits>& eligible) noexcept final;
+  void reward(const cas::SelectorState& state, std::uint8_t unit, double reward,
+              const cas::SelectorState& next) noexcept final;
+
+  // The same on table indices (tests, offline training).
+  // `eligible[a]` for actions; returns the action or kNoAction.
+  [[nodiscard]] std::uint8_t choose_action(std::size_t state,
+                                           const std::array<bool, kMaxActions>& eligible) noexcept;
+  void learn_action(std::size_t state, std::size_t action, double reward, std::size_t next) noexcept;
+  // The episode ended: SARSA closes its pending transition as terminal
+  // (no bootstrap); the others have nothing pending.
+  void end_episode() noexcept;
+
+  // ---- unit <-> action ----
+  // Maps units by name (select() does the same on every call).
+  void bind_units(const std::array<cas::SkillUnit*, cas::kSkillUnits>& units) noexcept;
+  // The action of the agent's unit k, or kNoAction.
+  [[nodiscard]] std::uint8_t action_of_unit(std::size_t unit) const noexcept;
+
+  // ---- inspection ----
+  [[nodiscard]] Algorithm algorithm() const noexcept { return algorithm_; }
+  [[nodiscard]] const StateSpace& space() const noexcept { return space_; }
+  [[nodiscard]] const ActionSet& actions() const noexcept { return actions_; }
+  [[nodiscard]] const LearnerConfig& config() const noexcept { return cfg_; }
+  [[nodiscard]] std::size_t states() const noexcept { return space_.size(); }
+  [[nodiscard]] std::size_t action_count() const noexcept { return actions_.count; }
+  // The learnt value (Double Q: the mean of both tables; UCB: the mean reward).
+  [[nodiscard]] double q(std::size_t state, std::size_t action) const noexcept;
+  // Updates of the pair (Double Q: both tables together).
+  [[nodiscard]] std::uint32_t visits(std::size_t state, std::size_t action) const noexcept;
+  // Greedy action over all actions; ties: the lowest index.
+  [[nodiscard]] std::uint8_t best_action(std::size_t state) const noexcept;
+  // The learning rate the pair's next update uses (table 0).
+  [[nodiscard]] double alpha(std::size_t state, std::size_t action) const noexcept;
+  [[nodiscard]] double epsilon() const noexcept { return epsilon_; }
+  // "explore", "exploit", "ucb", "only eligible", "no eligible unit" (static).
+  [[nodiscard]] std::string_view last_reason() const noexcept { return last_reason_; }
+  [[nodiscard]] const LearnerCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] std::size_t table_count() const noexcept { return table_count_; }
+  [[nodiscard]] const Table& table(std::size_t k) const noexcept { return tables_[k < 2 ? k : 0]; }
+  [[nodiscard]] Table& table(std::size_t k) noexcept { return tables_[k < 2 ? k : 0]; }
+
+  // ---- modes ----
+  void set_frozen(bool frozen) noexcept { cfg_.frozen = frozen; }
+  [[nodiscard]] bool frozen() const noexcept { return cfg_.frozen; }
+  // The default table (prior or zeros), visits, epsilon and pending state cleared.
+  void reset() noexcept;
+
+  // ---- persistence (not real-time: file I/O, may allocate) ----
+  // Writes `<path>.a` or `<path>.b`, whichever does not hold the newest valid
+  // table, with the next sequence number; tmp + fsync + rename + fsync(dir).
+  [[nodiscard]] PersistResult save(std::string_view path);
+  // The newest valid of `<path>.a` / `<path>.b`; with neither valid, the
+  // default table is installed, used_default is set and ok is false.
+  [[nodiscard]] PersistResult load(std::string_view path);
+  [[nodiscard]] std::uint64_t sequence() const noexcept { return seq_; }
+
+ protected:
+  TabularLearner(Algorithm algorithm, std::size_t table_count, const StateSpace& space,
+                 const ActionSet& actions, const LearnerConfig& cfg) noexcept;
+
+  // Picks among eligible actions (at least two are eligible; never frozen).
+  [[nodiscard]] virtual std::uint8_t choose(std::size_t state,
+                                            const std::array<bool, kMaxActions>& eligible) noexcept;
+  // One experience tuple (never frozen, reward finite, indices valid).
+  virtual void learn(std::size_t state, std::size_t action, double reward, std::size_t next) noexcept = 0;
+  virtual void on_end_episode() noexcept {}
+  virtual void on_reset() noexcept {}
+  // The value select() maximises when greedy (Double Q: the sum of both).
+  [[nodiscard]] virtual double value(std::size_t state, std::size_t action) const noexcept;
+
+  // Helpers for the algorithms.
+  [[nodiscard]] double rate(const Table& t, std::size_t state, std::size_t action) const noexcept;
+  [[nodiscard]] double max_q(const Table& t, std::size_t state) const noexcept;
+  [[nodiscard]] std::uint8_t argmax(const Table& t, std::size_t state) const noexcept;
+  [[nodiscard]] std::uint8_t greedy(std::size_t state, const std::array<bool, kMaxActions>& eligible,
+                                    bool random_ties) noexcept;
+  [[nodiscard]] std::uint8_t random_eligible(const std::array<bool, kMaxActions>& eligible) noexcept;
+  void set_reason(std::string_view r) noexcept { last_reason_ = r; }
+  [[nodiscard]] std::size_t encode(const cas::SelectorState& s) noexcept;
+
+  LearnerConfig cfg_;
+  LearnerCounters counters_{};
+  SplitMix64 rng_;
+  std::array<Table, 2> tables_{};
+
+ private:
+  void install_default() noexcept;
+
+  Algorithm algorithm_;
+  std::size_t table_count_;
+  StateSpace space_;
+  ActionSet actions_;
+  std::array<std::uint8_t, cas::kSkillUnits> unit_action_{};
+  double epsilon_{0.0};
+  std::string_view last_reason_{};
+  std::uint64_t seq_{0};
+
+  friend struct Persistence;
+};
+
+}  // namespace marca::agents::learning

@@ -1,0 +1,35 @@
+// The Navigational Agent's learning problem (paper, Section 4): 72 states from
+// O, LM, CO (no/yes) x RE, HE (low/medium/high), features in the order of
+// FactorValues::state(); three actions named like its skill units.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "marca/agents/cas/selector.hpp"
+#include "marca/agents/learning/learner.hpp"
+#include "marca/agents/learning/state_space.hpp"
+
+namespace marca::agents::learning {
+
+// A bad feature reads as the cautious value: obstacle, local minimum and
+// critical obstacle present, energies low (docs/learning.md).
+inline constexpr StateSpace kNavStateSpace{{2, 2, 2, 3, 3}, {1, 1, 1, 0, 0}};
+inline constexpr std::size_t kNavStates = 72;
+static_assert(kNavStateSpace.size() == kNavStates);
+
+// Action indices, the paper's order HUMAN, DELIBERATIVE, REACTIVE.
+enum class NavAction : std::uint8_t { kHuman = 0, kDeliberative = 1, kReactive = 2 };
+inline constexpr std::size_t kNavActionCount = 3;
+inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kNavActionCount};
+
+// The intuitive rule as a prior: the action it picks starts at kNavPriorQ,
+// the others at 0 (so an untrained or fallback table behaves like the rule).
+inline constexpr double kNavPriorQ = 1.0;
+[[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state, std::size_t action) noexcept;
+
+// Defaults for the Navigational Agent (docs/learning.md): gamma 0.9,
+// omega 0.8, epsilon 0.3 -> 0.02 by 0.999 per decision, the intuitive prior.
+[[nodiscard]] LearnerConfig nav_learner_config() noexcept;
+
+}  // namespace marca::agents::learning

@@ -1,0 +1,62 @@
+// The Navigational Agent's reinforcement (paper, Section 4): high robot and
+// human energy and low interaction effort (HUMAN costs most, REACTIVE least,
+// DELIBERATIVE between), plus route progress, arrival and safety terms. A pure
+// function of one reselection period's facts; docs/learning.md gives every
+// constant and why. Rate terms scale with dt_s, so an episode's sum does not
+// depend on the reselect period.
+#pragma once
+
+#include <cstdint>
+
+#include "marca/agents/learning/nav.hpp"
+
+namespace marca::agents::learning {
+
+struct NavRewardInputs {
+  NavAction action{NavAction::kReactive};  // the unit that drove this period
+  std::uint8_t robot_energy{2};            // RE 0 low, 1 medium, 2 high (other: low)
+  std::uint8_t human_energy{2};            // HE 0 low, 1 medium, 2 high (other: low)
+  double progress_m{0.0};   // along the route this period, negative when going back
+  double dt_s{0.0};         // the period's length
+  double min_clearance_m{1e9};  // nearest obstacle seen during the period (NaN: unknown)
+  bool collision{false};    // contact with an obstacle
+  bool arrived{false};      // the goal was reached in this period
+  bool sentry_stop{false};  // the Sentry's reflex stopped the chair in this period
+};
+
+// Reward per second per energy level (RE and HE each 0..2).
+inline constexpr double kRewardEnergyPerLevelPerS = 0.5;
+// Interaction effort per second the unit drives.
+inline constexpr double kEffortHumanPerS = 2.0;
+inline constexpr double kEffortDeliberativePerS = 0.5;
+inline constexpr double kEffortReactivePerS = 0.0;
+// Route progress, per metre (both signs); |progress| is capped at
+// kMaxProgressSpeedMps * dt_s (odometry glitches must not pay).
+inline constexpr double kRewardPerProgressM = 5.0;
+inline constexpr double kMaxProgressSpeedMps = 2.0;
+inline constexpr double kRewardArrival = 50.0;
+// Safety: clearance below kNearMissM costs up to kNearMissPerS (linear in the
+// shortfall); a collision and a reflex stop are events of the period.
+inline constexpr double kNearMissM = 0.30;
+inline constexpr double kNearMissPerS = 10.0;
+inline constexpr double kPenaltySentryStop = 25.0;
+inline constexpr double kPenaltyCollision = 500.0;
+// A period longer than this counts as this long (a stalled loop must not pay).
+inline constexpr double kMaxRewardDtS = 5.0;
+
+struct NavRewardTerms {
+  double energy{0.0};
+  double effort{0.0};     // <= 0
+  double progress{0.0};
+  double arrival{0.0};
+  double safety{0.0};     // <= 0: near miss, reflex stop, collision
+  [[nodiscard]] double total() const noexcept { return energy + effort + progress + arrival + safety; }
+};
+
+// Non-finite or negative dt_s and non-finite progress count as 0.
+[[nodiscard]] NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept;
+[[nodiscard]] double nav_reward(const NavRewardInputs& in) noexcept;
+// The interaction effort rate of an action (per second).
+[[nodiscard]] double nav_effort_per_s(NavAction a) noexcept;
+
+}  // namespace marca::agents::learning

@@ -1,0 +1,308 @@
+// TabularLearner: unit<->action mapping, state encoding, epsilon-greedy choice
+// and the bookkeeping every learning Smart Selector shares.
+#include "marca/agents/learning/learner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace marca::agents::learning {
+
+namespace {
+
+constexpr std::string_view kExplore = "explore";
+constexpr std::string_view kExploit = "exploit";
+constexpr std::string_view kOnlyEligible = "only eligible";
+constexpr std::string_view kNoEligible = "no eligible unit";
+
+// Out-of-range settings are pulled into the range where the update rules are
+// defined: omega in (0.5, 1] (Even-Dar & Mansour), gamma below 1 (the task
+// never ends, so gamma = 1 would let Q grow without bound).
+LearnerConfig sanitized(LearnerConfig c) noexcept {
+  const LearnerConfig d{};
+  if (!std::isfinite(c.gamma)) c.gamma = d.gamma;
+  c.gamma = std::clamp(c.gamma, 0.0, 0.999);
+  if (!std::isfinite(c.omega)) c.omega = d.omega;
+  c.omega = std::clamp(c.omega, 0.501, 1.0);
+  if (!std::isfinite(c.epsilon0)) c.epsilon0 = d.epsilon0;
+  c.epsilon0 = std::clamp(c.epsilon0, 0.0, 1.0);
+  if (!std::isfinite(c.epsilon_min)) c.epsilon_min = d.epsilon_min;
+  c.epsilon_min = std::clamp(c.epsilon_min, 0.0, c.epsilon0);
+  if (!std::isfinite(c.epsilon_decay)) c.epsilon_decay = d.epsilon_decay;
+  c.epsilon_decay = std::clamp(c.epsilon_decay, 0.0, 1.0);
+  if (!std::isfinite(c.ucb_c) || c.ucb_c < 0.0) c.ucb_c = d.ucb_c;
+  return c;
+}
+
+}  // namespace
+
+std::string_view to_string(Algorithm a) noexcept {
+  switch (a) {
+    case Algorithm::kQLearning: return "q-learning";
+    case Algorithm::kSarsa: return "sarsa";
+    case Algorithm::kDoubleQ: return "double-q";
+    case Algorithm::kUcb: return "ucb";
+  }
+  return "?";
+}
+
+bool algorithm_from_name(std::string_view name, Algorithm& out) noexcept {
+  constexpr Algorithm kAll[] = {Algorithm::kQLearning, Algorithm::kSarsa, Algorithm::kDoubleQ,
+                                Algorithm::kUcb};
+  for (Algorithm a : kAll) {
+    if (to_string(a) == name) {
+      out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t ActionSet::find(std::string_view name) const noexcept {
+  for (std::size_t a = 0; a < count && a < kMaxActions; ++a) {
+    if (names[a] == name) return a;
+  }
+  return count;
+}
+
+TabularLearner::TabularLearner(Algorithm algorithm, std::size_t table_count, const StateSpace& space,
+                               const ActionSet& actions, const LearnerConfig& cfg) noexcept
+    : cfg_(sanitized(cfg)),
+      rng_(cfg.seed),
+      algorithm_(algorithm),
+      table_count_(table_count < 1 ? 1 : (table_count > 2 ? 2 : table_count)),
+      space_(space),
+      actions_(actions) {
+  if (actions_.count > kMaxActions) actions_.count = kMaxActions;
+  unit_action_.fill(kNoAction);
+  install_default();
+}
+
+void TabularLearner::install_default() noexcept {
+  for (Table& t : tables_) t.clear();
+  if (cfg_.prior != nullptr) {
+    for (std::size_t s = 0; s < space_.size(); ++s) {
+      const cas::SelectorState st = space_.decode(s);
+      for (std::size_t a = 0; a < actions_.count; ++a) {
+        const double v = cfg_.prior(st, a);
+        for (std::size_t k = 0; k < table_count_; ++k) tables_[k].set_q(s, a, std::isfinite(v) ? v : 0.0);
+      }
+    }
+  }
+  epsilon_ = cfg_.epsilon0;
+}
+
+void TabularLearner::reset() noexcept {
+  install_default();
+  counters_ = LearnerCounters{};
+  rng_.seed(cfg_.seed);
+  last_reason_ = {};
+  on_reset();
+}
+
+void TabularLearner::bind_units(const std::array<cas::SkillUnit*, cas::kSkillUnits>& units) noexcept {
+  for (std::size_t k = 0; k < cas::kSkillUnits; ++k) {
+    if (units[k] == nullptr) {
+      unit_action_[k] = kNoAction;
+      continue;
+    }
+    const std::size_t a = actions_.find(units[k]->name());
+    unit_action_[k] = a < actions_.count ? static_cast<std::uint8_t>(a) : kNoAction;
+  }
+}
+
+std::uint8_t TabularLearner::action_of_unit(std::size_t unit) const noexcept {
+  return unit < cas::kSkillUnits ? unit_action_[unit] : kNoAction;
+}
+
+std::size_t TabularLearner::encode(const cas::SelectorState& s) noexcept {
+  const StateIndex i = space_.index(s);
+  if (i.bad_features != 0) ++counters_.bad_states;
+  return i.index;
+}
+
+cas::UnitChoice TabularLearner::select(const cas::SelectorState& state, cas::ActionKind,
+                                       const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
+                                       const std::array<bool, cas::kSkillUnits>& eligible) noexcept {
+  bind_units(units);
+  std::array<bool, kMaxActions> able{};
+  std::array<std::uint8_t, kMaxActions> unit_of{};
+  unit_of.fill(kNoAction);
+  for (std::size_t k = 0; k < cas::kSkillUnits; ++k) {
+    if (!eligible[k] || units[k] == nullptr) continue;
+    const std::uint8_t a = unit_action_[k];
+    if (a == kNoAction) {
+      ++counters_.unknown_units;
+      continue;
+    }
+    // Two units with one name: the first registered carries the action.
+    if (!able[a]) {
+      able[a] = true;
+      unit_of[a] = static_cast<std::uint8_t>(k);
+    }
+  }
+  const std::size_t s = encode(state);
+  const std::uint8_t a = choose_action(s, able);
+  if (a == kNoAction) return cas::UnitChoice{0xFF, last_reason_};
+  return cas::UnitChoice{unit_of[a], last_reason_};
+}
+
+std::uint8_t TabularLearner::choose_action(std::size_t state,
+                                           const std::array<bool, kMaxActions>& eligible) noexcept {
+  std::array<bool, kMaxActions> able{};
+  std::size_t n = 0;
+  std::uint8_t only = kNoAction;
+  for (std::size_t a = 0; a < actions_.count; ++a) {
+    able[a] = eligible[a];
+    if (able[a]) {
+      ++n;
+      only = static_cast<std::uint8_t>(a);
+    }
+  }
+  if (n == 0) {
+    ++counters_.no_eligible;
+    last_reason_ = kNoEligible;
+    return kNoAction;
+  }
+  if (state >= space_.size()) {
+    ++counters_.bad_states;
+    state = space_.size() - 1U;
+  }
+  ++counters_.decisions;
+  if (n == 1) {
+    ++counters_.only_eligible;
+    last_reason_ = kOnlyEligible;
+    return only;
+  }
+  if (cfg_.frozen) {
+    ++counters_.exploitations;
+    last_reason_ = kExploit;
+    return greedy(state, able, false);
+  }
+  const std::uint8_t a = choose(state, able);
+  epsilon_ = std::max(cfg_.epsilon_min, epsilon_ * cfg_.epsilon_decay);
+  return a;
+}
+
+std::uint8_t TabularLearner::choose(std::size_t state, const std::array<bool, kMaxActions>& eligible) noexcept {
+  if (rng_.uniform() < epsilon_) {
+    ++counters_.explorations;
+    last_reason_ = kExplore;
+    return random_eligible(eligible);
+  }
+  ++counters_.exploitations;
+  last_reason_ = kExploit;
+  return greedy(state, eligible, true);
+}
+
+void TabularLearner::reward(const cas::SelectorState& state, std::uint8_t unit, double reward,
+                            const cas::SelectorState& next) noexcept {
+  const std::uint8_t a = action_of_unit(unit);
+  if (a == kNoAction) {
+    ++counters_.bad_units;
+    return;
+  }
+  learn_action(encode(state), a, reward, encode(next));
+}
+
+void TabularLearner::learn_action(std::size_t state, std::size_t action, double reward,
+                                  std::size_t next) noexcept {
+  if (!std::isfinite(reward)) {
+    ++counters_.bad_rewards;
+    return;
+  }
+  if (action >= actions_.count) {
+    ++counters_.bad_units;
+    return;
+  }
+  if (state >= space_.size() || next >= space_.size()) {
+    ++counters_.bad_states;
+    return;
+  }
+  if (cfg_.frozen) {
+    ++counters_.frozen_rewards;
+    return;
+  }
+  learn(state, action, reward, next);
+}
+
+void TabularLearner::end_episode() noexcept {
+  if (!cfg_.frozen) on_end_episode();
+}
+
+double TabularLearner::q(std::size_t state, std::size_t action) const noexcept {
+  if (table_count_ == 2) return 0.5 * (tables_[0].q(state, action) + tables_[1].q(state, action));
+  return tables_[0].q(state, action);
+}
+
+std::uint32_t TabularLearner::visits(std::size_t state, std::size_t action) const noexcept {
+  std::uint64_t n = tables_[0].visits(state, action);
+  if (table_count_ == 2) n += tables_[1].visits(state, action);
+  return n > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(n);
+}
+
+double TabularLearner::value(std::size_t state, std::size_t action) const noexcept {
+  return tables_[0].q(state, action);
+}
+
+std::uint8_t TabularLearner::best_action(std::size_t state) const noexcept {
+  if (actions_.count == 0) return kNoAction;
+  std::uint8_t best = 0;
+  for (std::size_t a = 1; a < actions_.count; ++a) {
+    if (value(state, a) > value(state, best)) best = static_cast<std::uint8_t>(a);
+  }
+  return best;
+}
+
+double TabularLearner::alpha(std::size_t state, std::size_t action) const noexcept {
+  return rate(tables_[0], state, action);
+}
+
+double TabularLearner::rate(const Table& t, std::size_t state, std::size_t action) const noexcept {
+  return 1.0 / std::pow(1.0 + static_cast<double>(t.visits(state, action)), cfg_.omega);
+}
+
+double TabularLearner::max_q(const Table& t, std::size_t state) const noexcept {
+  return t.q(state, argmax(t, state));
+}
+
+std::uint8_t TabularLearner::argmax(const Table& t, std::size_t state) const noexcept {
+  std::uint8_t best = 0;
+  for (std::size_t a = 1; a < actions_.count; ++a) {
+    if (t.q(state, a) > t.q(state, best)) best = static_cast<std::uint8_t>(a);
+  }
+  return best;
+}
+
+std::uint8_t TabularLearner::greedy(std::size_t state, const std::array<bool, kMaxActions>& eligible,
+                                    bool random_ties) noexcept {
+  std::uint8_t best = kNoAction;
+  std::uint32_t ties = 0;
+  for (std::size_t a = 0; a < actions_.count; ++a) {
+    if (!eligible[a]) continue;
+    const double v = value(state, a);
+    if (best == kNoAction || v > value(state, best)) {
+      best = static_cast<std::uint8_t>(a);
+      ties = 1;
+    } else if (v == value(state, best) && random_ties) {
+      // Reservoir choice among equal values: an untrained table explores
+      // evenly instead of always taking the first action.
+      ++ties;
+      if (rng_.below(ties) == 0) best = static_cast<std::uint8_t>(a);
+    }
+  }
+  return best;
+}
+
+std::uint8_t TabularLearner::random_eligible(const std::array<bool, kMaxActions>& eligible) noexcept {
+  std::uint32_t n = 0;
+  for (std::size_t a = 0; a < actions_.count; ++a) n += eligible[a] ? 1U : 0U;
+  std::uint32_t pick = rng_.below(n);
+  for (std::size_t a = 0; a < actions_.count; ++a) {
+    if (!eligible[a]) continue;
+    if (pick == 0) return static_cast<std::uint8_t>(a);
+    --pick;
+  }
+  return kNoAction;
+}
+
+}  // namespace marca::agents::learning

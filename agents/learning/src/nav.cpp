@@ -1,0 +1,24 @@
+// The Navigational Agent's learning defaults and the intuitive rule as a Q prior.
+#include "marca/agents/learning/nav.hpp"
+
+namespace marca::agents::learning {
+
+double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noexcept {
+  // Same reading as cas::intuitive_navigation_rule; a missing feature is absent.
+  auto f = [&s](std::size_t k) { return k < s.count && s.features[k] != 0; };
+  NavAction pick = NavAction::kReactive;
+  if (f(cas::kFeatureCriticalObstacle)) {
+    pick = NavAction::kHuman;
+  } else if (!f(cas::kFeatureObstacle) && !f(cas::kFeatureLocalMinimum)) {
+    pick = NavAction::kDeliberative;
+  }
+  return action == static_cast<std::size_t>(pick) ? kNavPriorQ : 0.0;
+}
+
+LearnerConfig nav_learner_config() noexcept {
+  LearnerConfig c{};
+  c.prior = &nav_intuitive_prior;
+  return c;
+}
+
+}  // namespace marca::agents::learning

@@ -1,0 +1,45 @@
+// The Navigational reward: energy, interaction effort, progress, safety.
+#include "marca/agents/learning/nav_reward.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace marca::agents::learning {
+
+namespace {
+// Out-of-range levels read as low, like the state space's fallback.
+double level(std::uint8_t l) noexcept { return l <= 2 ? static_cast<double>(l) : 0.0; }
+}  // namespace
+
+double nav_effort_per_s(NavAction a) noexcept {
+  switch (a) {
+    case NavAction::kHuman: return kEffortHumanPerS;
+    case NavAction::kDeliberative: return kEffortDeliberativePerS;
+    case NavAction::kReactive: return kEffortReactivePerS;
+  }
+  return kEffortHumanPerS;  // an unknown action is charged the most
+}
+
+NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
+  NavRewardTerms t{};
+  const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, kMaxRewardDtS) : 0.0;
+  t.energy = kRewardEnergyPerLevelPerS * (level(in.robot_energy) + level(in.human_energy)) * dt;
+  t.effort = -nav_effort_per_s(in.action) * dt;
+  const double cap_m = kMaxProgressSpeedMps * dt;
+  const double progress = std::isfinite(in.progress_m) ? std::clamp(in.progress_m, -cap_m, cap_m) : 0.0;
+  t.progress = kRewardPerProgressM * progress;
+  t.arrival = in.arrived ? kRewardArrival : 0.0;
+  double safety = 0.0;
+  if (!std::isnan(in.min_clearance_m) && in.min_clearance_m < kNearMissM) {
+    const double shortfall = std::clamp((kNearMissM - in.min_clearance_m) / kNearMissM, 0.0, 1.0);
+    safety -= kNearMissPerS * shortfall * dt;
+  }
+  if (in.sentry_stop) safety -= kPenaltySentryStop;
+  if (in.collision) safety -= kPenaltyCollision;
+  t.safety = safety;
+  return t;
+}
+
+double nav_reward(const NavRewardInputs& in) noexcept { return nav_reward_terms(in).total(); }
+
+}  // namespace marca::agents::learning
