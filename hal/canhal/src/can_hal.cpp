@@ -1,6 +1,6 @@
 // CanHal: routing received frames to the Master or a device decoder, the
-// snapshot, the command edges (enable, quick stop), the bounded TX backlog, and
-// the bounded start-up/shut-down loops.
+// snapshot, the command edges (enable, quick stop), the human channel (inbox
+// queue, prompts out), the bounded TX backlog, and the bounded start-up/shut-down loops.
 #include "marca/hal/canhal/can_hal.hpp"
 
 #include <cmath>
@@ -71,7 +71,8 @@ CanHal::CanHal(CanPort& port, rt::Clock& clock, const DeviceLayout& layout) noex
       master_(layout_.master_config()),
       laser_(layout_.laser_config()),
       bms_(layout_.node(Device::kBms).id),
-      joystick_(layout_.node(Device::kJoystick).id) {
+      joystick_(layout_.node(Device::kJoystick).id),
+      human_(layout_.node(Device::kJoystick).id) {
   co::Reason why;
   layout_ok_ = layout_.validate(why);
   lifecycle_reason_.format("bus layout: %s", why.c_str());
@@ -92,6 +93,12 @@ CanHal::CanHal(CanPort& port, rt::Clock& clock, const DeviceLayout& layout) noex
   joystick_id_ = layout_.node(Device::kJoystick).present
                      ? co::cob_id(co::Function::kTpdo1, layout_.node(Device::kJoystick).id)
                      : kNoId;
+  // The user-input module is the joystick's node: no joystick, no human channel.
+  module_node_ = layout_.node(Device::kJoystick).id;
+  module_present_ = layout_.node(Device::kJoystick).present;
+  reply_id_ = module_present_ ? hmi::reply_id(module_node_) : kNoId;
+  command_id_ = module_present_ ? hmi::command_id(module_node_) : kNoId;
+  prompt_id_ = module_present_ ? hmi::prompt_id(module_node_) : kNoId;
   reason_.format("not active");
 }
 
@@ -194,6 +201,14 @@ LifecycleResult CanHal::activate() {
   quick_stop_latched_ = false;
   run_master(now);
   active_since_ns_ = now;
+  if (human_count_ > 0) {
+    // Sent before the chair was started (a module talking while pre-operational,
+    // during configure()): a "go to" from then must not start a drive now.
+    counters_.human_dropped += human_count_;
+    last_reject_.format("human channel: %zu messages received before activate() discarded as stale",
+                        human_count_);
+    human_count_ = 0;
+  }
   enable_requested_ = false;
   quick_stop_latched_ = false;
   state_ = LifecycleState::kActive;
@@ -338,6 +353,11 @@ void CanHal::handle_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
       }
       return;
     }
+    if (f.id == reply_id_ || f.id == command_id_) {
+      ++counters_.device_frames;
+      on_human_frame(f);
+      return;
+    }
     if (f.id == joystick_id_) {
       ++counters_.device_frames;
       JoystickState js = joystick_state_;
@@ -365,6 +385,65 @@ void CanHal::handle_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
     }
   }
   master_.on_frame(f, now_ns);
+}
+
+void CanHal::on_human_frame(const CanFrame& f) noexcept {
+  HumanMessage m{};
+  const devices::Reject r = human_.decode(f, m.kind, m.reply, m.command);
+  if (r != devices::Reject::kNone) {
+    // Bad DLC, a field out of range, a repeated command seq: never delivered.
+    ++counters_.human_rejected;
+    last_reject_.format("human channel frame len %u: %s", static_cast<unsigned>(f.len),
+                        human_.last_reject().c_str());
+    return;
+  }
+  if (m.kind == hmi::Message::kReply) ++counters_.human_replies;
+  if (m.kind == hmi::Message::kCommand) ++counters_.human_commands;
+  if (human_count_ == kHumanQueueDepth) {
+    // The newest goes: the ones queued earlier are already promised to the agents in order.
+    ++counters_.human_dropped;
+    if (m.kind == hmi::Message::kReply) {
+      last_reject_.format("human channel queue full (%zu waiting): reply %s to prompt %u dropped",
+                          kHumanQueueDepth, hmi::to_string(m.reply.kind),
+                          static_cast<unsigned>(m.reply.prompt_seq));
+    } else {
+      last_reject_.format("human channel queue full (%zu waiting): command %s seq %u dropped",
+                          kHumanQueueDepth, hmi::to_string(m.command.kind),
+                          static_cast<unsigned>(m.command.seq));
+    }
+    return;
+  }
+  human_q_[human_count_++] = m;
+}
+
+void CanHal::deliver_human(HumanInbox& out) noexcept {
+  out.reply_count = 0;
+  out.command_count = 0;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < human_count_; ++i) {
+    HumanMessage& m = human_q_[i];
+    if (m.kind == hmi::Message::kReply && out.reply_count < kHumanPerCycle) {
+      out.replies[out.reply_count++] = m.reply;
+      continue;
+    }
+    if (m.kind == hmi::Message::kCommand && out.command_count < kHumanPerCycle) {
+      out.commands[out.command_count++] = m.command;
+      continue;
+    }
+    if (!m.deferred) {
+      m.deferred = true;
+      ++counters_.human_deferred;
+    }
+    human_q_[kept++] = m;  // order kept: later messages of its kind wait behind it
+  }
+  human_count_ = kept;
+  // Slots beyond the counts hold nothing stale from an earlier cycle.
+  for (std::size_t i = out.reply_count; i < kHumanPerCycle; ++i) out.replies[i] = hmi::Reply{};
+  for (std::size_t i = out.command_count; i < kHumanPerCycle; ++i) out.commands[i] = hmi::UserCommand{};
+  // Running totals; uint32 in the snapshot wraps after 4e9 messages.
+  out.deferred = static_cast<std::uint32_t>(counters_.human_deferred);
+  out.rejected = static_cast<std::uint32_t>(counters_.human_rejected);
+  out.dropped = static_cast<std::uint32_t>(counters_.human_dropped);
 }
 
 bool CanHal::device_alive(Device d, std::int64_t now_ns) const noexcept {
@@ -427,6 +506,7 @@ void CanHal::fill_snapshot(std::int64_t now_ns, SensorSnapshot& out) noexcept {
   }
   out.bus_ok = bus_state_ == BusState::kErrorActive || bus_state_ == BusState::kErrorWarning;
   out.drives_trusted = master_.trust_drives() && running;
+  deliver_human(out.human);
 }
 
 void CanHal::set_cause(HalCause c, std::int64_t now_ns) noexcept {
@@ -552,7 +632,7 @@ bool CanHal::supersedes(const CanFrame& f) const noexcept {
   return false;
 }
 
-void CanHal::queue_tx(const CanFrame& f) noexcept {
+bool CanHal::queue_tx(const CanFrame& f) noexcept {
   const bool safety = is_safety_frame(f);
   if (supersedes(f)) {
     for (std::size_t i = 0; i < backlog_count_; ++i) {
@@ -560,13 +640,13 @@ void CanHal::queue_tx(const CanFrame& f) noexcept {
         backlog_[i].frame = f;
         backlog_[i].safety = safety;
         ++counters_.tx_superseded;
-        return;
+        return true;
       }
     }
   }
   if (backlog_count_ < kTxBacklogDepth) {
     backlog_[backlog_count_++] = Pending{f, safety, cycle_};
-    return;
+    return true;
   }
   ++counters_.tx_backlog_overflow;
   if (safety) {
@@ -577,13 +657,56 @@ void CanHal::queue_tx(const CanFrame& f) noexcept {
       last_reject_.format("TX backlog full (%zu): gave up frame 0x%03X for safety frame 0x%03X",
                           kTxBacklogDepth, static_cast<unsigned>(backlog_[i].frame.id),
                           static_cast<unsigned>(f.id));
+      if (backlog_[i].frame.id == prompt_id_ && !backlog_[i].frame.is_extended()) {
+        ++counters_.prompts_dropped;
+      }
       for (std::size_t j = i + 1; j < backlog_count_; ++j) backlog_[j - 1] = backlog_[j];
       backlog_[backlog_count_ - 1] = Pending{f, safety, cycle_};
-      return;
+      return true;
     }
   }
   last_reject_.format("TX backlog full (%zu): frame 0x%03X not queued", kTxBacklogDepth,
                       static_cast<unsigned>(f.id));
+  return false;
+}
+
+void CanHal::queue_prompts(const HumanOutbox& h) noexcept {
+  std::size_t n = h.prompt_count;
+  if (n > h.prompts.size()) {
+    // Written past push(): the array holds only prompts.size(); the rest never existed.
+    counters_.prompts_refused += n - h.prompts.size();
+    last_reject_.format("prompt_count %zu beyond %zu: the extra prompts are not sent", n,
+                        h.prompts.size());
+    n = h.prompts.size();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const hmi::Prompt& p = h.prompts[i];
+    if (!module_present_) {
+      ++counters_.prompts_refused;
+      last_reject_.format("prompt seq %u not sent: no user-input module in the bus layout",
+                          static_cast<unsigned>(p.seq));
+      continue;
+    }
+    const char* what = nullptr;
+    const devices::Reject r = hmi::check(p, &what);
+    CanFrame f{};
+    if (r != devices::Reject::kNone || !hmi::encode(p, f, module_node_)) {
+      ++counters_.prompts_refused;
+      const std::string_view why = devices::to_string(r);
+      last_reject_.format("prompt seq %u kind %u param %u refused: %.*s (%s)",
+                          static_cast<unsigned>(p.seq), static_cast<unsigned>(p.kind),
+                          static_cast<unsigned>(p.param), static_cast<int>(why.size()), why.data(),
+                          what != nullptr ? what : "encoder refused");
+      continue;
+    }
+    if (!queue_tx(f)) {
+      ++counters_.prompts_dropped;
+      last_reject_.format("TX backlog full (%zu): prompt seq %u (%s) not sent", kTxBacklogDepth,
+                          static_cast<unsigned>(p.seq), hmi::to_string(p.kind));
+      continue;
+    }
+    ++counters_.prompts_queued;
+  }
 }
 
 void CanHal::flush_tx() noexcept {
@@ -599,6 +722,7 @@ void CanHal::flush_tx() noexcept {
         done[i] = true;
         ++counters_.tx_frames;
         if (p.cycle < cycle_) ++counters_.tx_retried;
+        if (p.frame.id == prompt_id_ && !p.frame.is_extended()) ++counters_.prompts_sent;
         if (tap_ != nullptr) tap_->on_tx(p.frame);
       } else if (r == SendResult::kQueueFull) {
         ++counters_.tx_queue_full;
@@ -623,11 +747,15 @@ void CanHal::flush_tx() noexcept {
   backlog_count_ = kept;
 }
 
-void CanHal::run_master(std::int64_t now_ns) noexcept {
+void CanHal::run_master(std::int64_t now_ns, const HumanOutbox* prompts) noexcept {
   co::FrameOutput out(tick_buf_);
   const co::TickResult tr = master_.tick(now_ns, out);
   counters_.tick_refused += tr.refused;
-  for (const CanFrame& f : out.frames()) queue_tx(f);
+  // A frame the backlog cannot hold is counted and explained inside queue_tx;
+  // the Master sends its cyclic frames again next tick.
+  for (const CanFrame& f : out.frames()) (void)queue_tx(f);
+  // After the drives' frames: a prompt never delays a SYNC or an RPDO1.
+  if (prompts != nullptr) queue_prompts(*prompts);
   flush_tx();
   drain_events();
   ++cycle_;
@@ -690,7 +818,8 @@ HalStatus CanHal::write(std::int64_t now_ns, const ActuatorCommand& cmd) {
     return HalStatus::kError;
   }
   apply_command(now_ns, cmd);
-  run_master(now_ns);
+  // Prompts go out whatever the command: a person whose chair just stopped is told why.
+  run_master(now_ns, &cmd.human);
   if (bus_state_ == BusState::kBusOff) return HalStatus::kError;
   return backlog_count_ == 0 ? HalStatus::kOk : HalStatus::kDegraded;
 }

@@ -2,11 +2,15 @@
 // commands, and every bad-input and fault case with its defined state (fault
 // flags, counters, a readable reason). Whenever the HAL can no longer trust its
 // view of the drives, the next RPDO1 controlwords must command quick stop.
+// The human channel: replies/commands into the snapshot (bounded per cycle,
+// the rest next cycle), prompts out, also while stopped and with a full backlog.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "fake_devices.hpp"
 #include "marca/hal/canhal/can_hal.hpp"
@@ -623,6 +627,391 @@ TEST(CanHal, DeactivateOnADeadBusIsBoundedAndSaysSo) {
   EXPECT_FALSE(d.ok);
   EXPECT_TRUE(contains(d.reason, "did not confirm")) << d.reason;
   EXPECT_LE(r.bench.clock.now_ns() - t0, 1'400 * kMs);  // 1000 ms quick stop + 300 ms NMT confirmation
+}
+
+// ---------------------------------------------------------------------------
+// Human channel (hal/hmi on node 5): 0x285 replies and 0x385 commands in,
+// 0x205 prompts out.
+
+namespace hmi = marca::hal::hmi;
+using marca::hal::kHumanPerCycle;
+using hmi::ReplyKind;
+using hmi::UserCommandKind;
+
+// Every frame the port took, in order (the FrameTap sees them as flush_tx sends).
+class TxLog final : public marca::hal::canhal::FrameTap {
+ public:
+  void on_rx(const CanFrame& /*f*/) noexcept override {}
+  void on_tx(const CanFrame& f) noexcept override {
+    if (count < frames.size()) frames[count] = f;
+    ++count;
+  }
+  std::vector<CanFrame> of(std::uint32_t id) const {
+    std::vector<CanFrame> v;
+    for (std::size_t i = 0; i < count && i < frames.size(); ++i) {
+      if (frames[i].id == id) v.push_back(frames[i]);
+    }
+    return v;
+  }
+  std::array<CanFrame, 4096> frames{};
+  std::size_t count = 0;
+};
+
+// Replies and commands as the agents saw them, snapshot after snapshot.
+struct HumanLog {
+  std::vector<hmi::Reply> replies;
+  std::vector<hmi::UserCommand> commands;
+  std::vector<int> per_cycle;  // reply_count + command_count of each snapshot
+  void take(const SensorSnapshot& s) {
+    for (std::size_t i = 0; i < s.human.reply_count; ++i) replies.push_back(s.human.replies[i]);
+    for (std::size_t i = 0; i < s.human.command_count; ++i) commands.push_back(s.human.commands[i]);
+    per_cycle.push_back(s.human.reply_count + s.human.command_count);
+  }
+};
+
+hmi::Reply reply(std::uint16_t seq, ReplyKind k, std::uint8_t choice = 0) {
+  return hmi::Reply{seq, k, choice};
+}
+hmi::UserCommand command(std::uint16_t seq, UserCommandKind k, std::uint16_t place = hmi::kNoPlace) {
+  return hmi::UserCommand{seq, k, place};
+}
+hmi::Prompt prompt(std::uint16_t seq, hmi::PromptKind k, std::uint16_t param, std::uint8_t timeout_s = 0) {
+  return hmi::Prompt{seq, k, param, timeout_s};
+}
+
+TEST(CanHalHuman, RepliesAndCommandsReachTheSnapshotInOrder) {
+  Rig r;
+  ASSERT_TRUE(r.enable());
+  r.cycles(5);
+  EXPECT_EQ(r.snap.human.reply_count, 0);
+  EXPECT_EQ(r.snap.human.command_count, 0);
+  FakeJoystick& m = r.bench.joystick;
+  const auto unexpected0 = r.hal.master().counters().rejected_unexpected;
+  ASSERT_TRUE(m.reply(10, ReplyKind::kAck));
+  ASSERT_TRUE(m.command(UserCommandKind::kGoTo, 7));
+  ASSERT_TRUE(m.reply(11, ReplyKind::kPicked, 2));
+  ASSERT_TRUE(m.command(UserCommandKind::kStop));
+  ASSERT_TRUE(m.reply(12, ReplyKind::kDone));
+  HumanLog log;
+  for (int i = 0; i < 4; ++i) {
+    r.cycle();
+    log.take(r.snap);
+  }
+  const std::vector<hmi::Reply> want_r = {reply(10, ReplyKind::kAck), reply(11, ReplyKind::kPicked, 2),
+                                          reply(12, ReplyKind::kDone)};
+  const std::vector<hmi::UserCommand> want_c = {command(1, UserCommandKind::kGoTo, 7),
+                                                command(2, UserCommandKind::kStop)};
+  EXPECT_EQ(log.replies, want_r);
+  EXPECT_EQ(log.commands, want_c);
+  // All five landed in one snapshot (they crossed the bus in one cycle), and
+  // the counts went back to 0 on the reads after it.
+  EXPECT_EQ(std::count(log.per_cycle.begin(), log.per_cycle.end(), 5), 1);
+  EXPECT_EQ(log.per_cycle.back(), 0);
+  EXPECT_EQ(r.snap.human.deferred, 0u);
+  EXPECT_EQ(r.snap.human.rejected, 0u);
+  EXPECT_EQ(r.hal.counters().human_replies, 3u);
+  EXPECT_EQ(r.hal.counters().human_commands, 2u);
+  EXPECT_EQ(r.hal.human().commands_lost(), 0u);
+  // Node 5's TPDO2/TPDO3 are the human channel's, not unknown frames for the Master.
+  EXPECT_EQ(r.hal.master().counters().rejected_unexpected, unexpected0);
+  EXPECT_EQ(r.read_status, HalStatus::kOk) << r.hal.reason();
+  EXPECT_TRUE(r.snap.alive[static_cast<std::size_t>(Device::kJoystick)]);
+}
+
+TEST(CanHalHuman, FifthMessageOfACycleArrivesNextCycle) {
+  Rig r;
+  ASSERT_TRUE(r.enable());
+  r.cycles(5);
+  FakeJoystick& m = r.bench.joystick;
+  for (std::uint16_t k = 1; k <= 6; ++k) ASSERT_TRUE(m.reply(k, ReplyKind::kAck));
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(m.command(UserCommandKind::kGoTo, static_cast<std::uint16_t>(100 + k)));
+  ASSERT_TRUE(r.cycle_until([&] { return r.snap.human.reply_count > 0; }, 5));
+  // First snapshot: the first kHumanPerCycle of each, in order.
+  ASSERT_EQ(r.snap.human.reply_count, kHumanPerCycle);
+  ASSERT_EQ(r.snap.human.command_count, kHumanPerCycle);
+  for (std::size_t i = 0; i < kHumanPerCycle; ++i) {
+    EXPECT_EQ(r.snap.human.replies[i].prompt_seq, i + 1);
+    EXPECT_EQ(r.snap.human.commands[i].seq, i + 1);
+    EXPECT_EQ(r.snap.human.commands[i].place, 100 + i);
+  }
+  EXPECT_EQ(r.snap.human.deferred, 3u);  // replies 5, 6 and command 5
+  EXPECT_EQ(r.hal.human_waiting(), 3u);
+  // Next snapshot: the rest, still in order; each message counted as deferred once.
+  r.cycle();
+  ASSERT_EQ(r.snap.human.reply_count, 2);
+  ASSERT_EQ(r.snap.human.command_count, 1);
+  EXPECT_EQ(r.snap.human.replies[0].prompt_seq, 5);
+  EXPECT_EQ(r.snap.human.replies[1].prompt_seq, 6);
+  EXPECT_EQ(r.snap.human.commands[0].seq, 5);
+  EXPECT_EQ(r.snap.human.commands[0].place, 104);
+  EXPECT_EQ(r.snap.human.deferred, 3u);
+  EXPECT_EQ(r.hal.human_waiting(), 0u);
+  // The unused slots are cleared, not left over from the cycle before.
+  EXPECT_EQ(r.snap.human.replies[2], hmi::Reply{});
+  EXPECT_EQ(r.snap.human.commands[1], hmi::UserCommand{});
+  r.cycle();
+  EXPECT_EQ(r.snap.human.reply_count, 0);
+  EXPECT_EQ(r.snap.human.command_count, 0);
+  EXPECT_EQ(r.hal.counters().human_deferred, 3u);
+  EXPECT_EQ(r.snap.human.dropped, 0u);
+}
+
+TEST(CanHalHuman, MalformedAndRepeatedFramesAreCountedNotDelivered) {
+  Rig r;
+  ASSERT_TRUE(r.enable());
+  r.cycles(5);
+  FakeJoystick& m = r.bench.joystick;
+  const std::uint64_t device_frames0 = r.hal.counters().device_frames;
+  CanFrame short_reply{};
+  ASSERT_TRUE(hmi::encode(reply(1, ReplyKind::kAck), short_reply));
+  short_reply.len = 3;
+  CanFrame bad_kind{};
+  ASSERT_TRUE(hmi::encode(reply(2, ReplyKind::kAck), bad_kind));
+  bad_kind.data[2] = 9;
+  CanFrame fd_reply{};
+  ASSERT_TRUE(hmi::encode(reply(3, ReplyKind::kAck), fd_reply));
+  fd_reply.flags = CanFrame::kFd;
+  CanFrame long_command{};
+  ASSERT_TRUE(hmi::encode(command(40, UserCommandKind::kStop), long_command));
+  long_command.len = 8;
+  CanFrame go{};
+  ASSERT_TRUE(hmi::encode(command(41, UserCommandKind::kGoTo, 3), go));
+  for (const CanFrame& f : {short_reply, bad_kind, fd_reply, long_command, go, go}) m.send(f);
+  HumanLog log;
+  for (int i = 0; i < 3; ++i) {
+    r.cycle();
+    log.take(r.snap);
+  }
+  // Only the first "go to" got through; its replay did not (a go-to never runs twice).
+  EXPECT_TRUE(log.replies.empty());
+  ASSERT_EQ(log.commands.size(), 1u);
+  EXPECT_EQ(log.commands[0], command(41, UserCommandKind::kGoTo, 3));
+  EXPECT_EQ(r.snap.human.rejected, 5u);
+  EXPECT_EQ(r.hal.counters().human_rejected, 5u);
+  EXPECT_GE(r.hal.counters().device_frames - device_frames0, 6u);
+  const auto& rej = r.hal.human().rejects();
+  EXPECT_EQ(rej.count(dev::Reject::kWrongDlc), 2u);
+  EXPECT_EQ(rej.count(dev::Reject::kOutOfRange), 1u);
+  EXPECT_EQ(rej.count(dev::Reject::kWrongFormat), 1u);
+  EXPECT_EQ(rej.count(dev::Reject::kStuckCounter), 1u);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "human channel frame len 6")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "0x385 command")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "rolling counter stuck")) << r.hal.last_reject();
+  // Bad frames on the human channel are not a reason to distrust the drives.
+  EXPECT_TRUE(r.snap.drives_trusted);
+  // The decoder is not left in a bad state: the next good messages get through.
+  ASSERT_TRUE(m.reply(5, ReplyKind::kRefused));
+  ASSERT_TRUE(r.cycle_until([&] { return r.snap.human.reply_count > 0; }, 5));
+  EXPECT_EQ(r.snap.human.replies[0], reply(5, ReplyKind::kRefused));
+}
+
+TEST(CanHalHuman, PromptsGoOutOn0x205WithTheirBytes) {
+  Rig r;
+  static TxLog tx;  // large: off the stack
+  tx.count = 0;
+  r.hal.set_tap(&tx);
+  ASSERT_TRUE(r.enable());
+  r.cycles(3);
+  ASSERT_TRUE(r.cmd.human.push(prompt(1, hmi::PromptKind::kGuide, 12, 30)));
+  ASSERT_TRUE(r.cmd.human.push(prompt(2, hmi::PromptKind::kPickRoute, 3)));
+  ASSERT_TRUE(r.cmd.human.push(prompt(0x1234, hmi::PromptKind::kInfo, 0xBEEF, 5)));
+  ASSERT_TRUE(r.cmd.human.push(prompt(0x1235, hmi::PromptKind::kCancelPrompt, 2)));
+  EXPECT_FALSE(r.cmd.human.push(prompt(9, hmi::PromptKind::kInfo, 0)));  // kHumanPerCycle per cycle
+  r.cycle();
+  r.cmd.human = {};
+  r.cycles(3);
+  const std::vector<CanFrame> sent = tx.of(0x205);
+  ASSERT_EQ(sent.size(), 4u);
+  const std::array<std::array<std::uint8_t, 8>, 4> want = {{
+      {0x01, 0x00, 0x01, 0x0C, 0x00, 0x1E, 0x00, 0x00},
+      {0x02, 0x00, 0x05, 0x03, 0x00, 0x00, 0x00, 0x00},
+      {0x34, 0x12, 0x06, 0xEF, 0xBE, 0x05, 0x00, 0x00},
+      {0x35, 0x12, 0x07, 0x02, 0x00, 0x00, 0x00, 0x00},
+  }};
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    EXPECT_EQ(sent[i].len, 8) << i;
+    EXPECT_FALSE(sent[i].is_extended());
+    EXPECT_FALSE(sent[i].is_fd());
+    for (std::size_t b = 0; b < 8; ++b) EXPECT_EQ(sent[i].data[b], want[i][b]) << "prompt " << i << " byte " << b;
+  }
+  // The module received them in order, each once.
+  FakeJoystick& m = r.bench.joystick;
+  ASSERT_EQ(m.prompts_seen, 4u);
+  EXPECT_EQ(m.prompt_at(0), prompt(1, hmi::PromptKind::kGuide, 12, 30));
+  EXPECT_EQ(m.prompt_at(2), prompt(0x1234, hmi::PromptKind::kInfo, 0xBEEF, 5));
+  EXPECT_EQ(m.prompt_decoder.rejects().total, 0u);
+  EXPECT_EQ(r.hal.counters().prompts_queued, 4u);
+  EXPECT_EQ(r.hal.counters().prompts_sent, 4u);
+  EXPECT_EQ(r.hal.counters().prompts_refused, 0u);
+  EXPECT_EQ(r.hal.tx_backlog(), 0u);
+  r.hal.set_tap(nullptr);
+}
+
+TEST(CanHalHuman, PromptsAreSentWhileQuickStoppedAfterTheStopFrames) {
+  Rig r;
+  static TxLog tx;
+  tx.count = 0;
+  r.hal.set_tap(&tx);
+  ASSERT_TRUE(r.enable());
+  r.cmd.quick_stop = true;
+  r.cycles(3);
+  // The person is told why the chair stopped, while it stays stopped.
+  tx.count = 0;
+  ASSERT_TRUE(r.cmd.human.push(prompt(7, hmi::PromptKind::kInfo, 3)));
+  r.cycle();
+  r.cmd.human = {};
+  ASSERT_GE(tx.count, 3u);
+  // In the cycle's frames, both drives' quick-stop RPDO1s precede the prompt.
+  std::size_t at_prompt = tx.count, at_left = tx.count, at_right = tx.count;
+  for (std::size_t i = 0; i < tx.count; ++i) {
+    if (tx.frames[i].id == 0x205 && at_prompt == tx.count) at_prompt = i;
+    if (tx.frames[i].id == 0x201 && at_left == tx.count) at_left = i;
+    if (tx.frames[i].id == 0x202 && at_right == tx.count) at_right = i;
+  }
+  ASSERT_LT(at_prompt, tx.count) << "no prompt sent while quick-stopped";
+  EXPECT_LT(at_left, at_prompt);
+  EXPECT_LT(at_right, at_prompt);
+  r.expect_quick_stop_next(3);
+  EXPECT_EQ(r.bench.joystick.prompts_seen, 1u);
+  EXPECT_EQ(r.bench.joystick.prompt_at(0), prompt(7, hmi::PromptKind::kInfo, 3));
+  EXPECT_EQ(r.bench.left.target, 0);
+  r.hal.set_tap(nullptr);
+}
+
+TEST(CanHalHuman, RefusedPromptsAreCountedWithAReasonAndNotSent) {
+  Rig r;
+  ASSERT_TRUE(r.enable());
+  ASSERT_TRUE(r.cmd.human.push(prompt(1, hmi::PromptKind::kPickRoute, 9)));  // 2..8 routes
+  ASSERT_TRUE(r.cmd.human.push(prompt(2, static_cast<hmi::PromptKind>(42), 0)));
+  ASSERT_TRUE(r.cmd.human.push(prompt(3, hmi::PromptKind::kInfo, 1)));
+  r.cycle();
+  EXPECT_EQ(r.hal.counters().prompts_refused, 2u);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "prompt seq 2 kind 42")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "prompt kind not 1..7")) << r.hal.last_reject();
+  // A count written past push() sends only what the array holds, and says so.
+  r.cmd.human = {};
+  r.cmd.human.prompts[0] = prompt(4, hmi::PromptKind::kInfo, 2);
+  r.cmd.human.prompts[1] = prompt(5, hmi::PromptKind::kInfo, 3);
+  r.cmd.human.prompts[2] = prompt(6, hmi::PromptKind::kInfo, 4);
+  r.cmd.human.prompts[3] = prompt(7, hmi::PromptKind::kInfo, 5);
+  r.cmd.human.prompt_count = 9;
+  r.cycle();
+  EXPECT_EQ(r.hal.counters().prompts_refused, 2u + 5u);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "prompt_count 9 beyond 4")) << r.hal.last_reject();
+  r.cmd.human = {};
+  r.cycles(3);
+  FakeJoystick& m = r.bench.joystick;
+  ASSERT_EQ(m.prompts_seen, 5u);
+  EXPECT_EQ(m.prompt_at(0).seq, 3);
+  EXPECT_EQ(m.prompt_at(4).seq, 7);
+  EXPECT_EQ(m.prompt_decoder.rejects().total, 0u);
+}
+
+TEST(CanHalHuman, PromptsWaitInAFullBacklogBehindSafetyFramesAndOverflowIsCounted) {
+  Rig r;
+  static TxLog tx;
+  tx.count = 0;
+  r.hal.set_tap(&tx);
+  ASSERT_TRUE(r.enable());
+  // The wire stops: the port's queue fills, then the backlog, prompt by prompt.
+  r.bench.frozen = true;
+  std::uint16_t seq = 0;
+  const int kCycles = 40;
+  for (int i = 0; i < kCycles; ++i) {
+    r.cmd.human = {};
+    for (std::size_t k = 0; k < kHumanPerCycle; ++k) {
+      ++seq;
+      ASSERT_TRUE(r.cmd.human.push(prompt(seq, hmi::PromptKind::kInfo, seq)));
+    }
+    const std::int64_t now = r.bench.clock.now_ns();
+    r.read_status = r.hal.read(now, r.snap);
+    r.write_status = r.hal.write(now, r.cmd);
+    r.bench.clock.advance_by(10 * kMs);
+  }
+  const auto& c = r.hal.counters();
+  EXPECT_EQ(r.hal.tx_backlog(), marca::hal::canhal::kTxBacklogDepth);
+  EXPECT_GT(c.prompts_dropped, 0u);
+  EXPECT_GT(c.tx_backlog_overflow, 0u);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "TX backlog full")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "prompt seq")) << r.hal.last_reject();
+  EXPECT_FALSE(r.trusted());  // no TPDOs for 400 ms: the Master quick-stops
+  r.bench.frozen = false;
+  r.cmd.human = {};
+  tx.count = 0;
+  // First cycle: the port's own queue drains on the wire. Second: the backlog
+  // goes out, the drives' quick-stop RPDO1s before the prompts waiting there.
+  r.cycles(2);
+  std::size_t at_prompt = tx.count, at_left = tx.count, at_right = tx.count;
+  for (std::size_t i = 0; i < tx.count && i < tx.frames.size(); ++i) {
+    if (tx.frames[i].id == 0x205 && at_prompt == tx.count) at_prompt = i;
+    if (tx.frames[i].id == 0x201 && at_left == tx.count) at_left = i;
+    if (tx.frames[i].id == 0x202 && at_right == tx.count) at_right = i;
+  }
+  ASSERT_LT(at_prompt, tx.count);
+  EXPECT_LT(at_left, at_prompt);
+  EXPECT_LT(at_right, at_prompt);
+  r.expect_quick_stop_next(5);
+  EXPECT_EQ(r.hal.tx_backlog(), 0u);
+  // Every prompt is accounted for: on the wire or dropped with a reason.
+  EXPECT_EQ(c.prompts_sent + c.prompts_dropped, static_cast<std::uint64_t>(kCycles) * kHumanPerCycle);
+  FakeJoystick& m = r.bench.joystick;
+  EXPECT_EQ(m.prompts_seen, c.prompts_sent);
+  EXPECT_EQ(m.prompt_decoder.rejects().total, 0u);  // no repeats
+  ASSERT_LE(m.prompts_seen, FakeJoystick::kPromptLog);
+  for (std::uint64_t k = 1; k < m.prompts_seen; ++k) {
+    EXPECT_LT(m.prompt_at(k - 1).seq, m.prompt_at(k).seq) << "prompts out of order at " << k;
+  }
+  r.hal.set_tap(nullptr);
+}
+
+TEST(CanHalHuman, FullHumanQueueDropsTheNewestWithAReason) {
+  Rig r;
+  ASSERT_TRUE(r.enable());
+  r.cycles(3);
+  FakeJoystick& m = r.bench.joystick;
+  // A babbling module: 20 replies per cycle, 4 per cycle reach the agents.
+  std::uint16_t seq = 0;
+  HumanLog log;
+  for (int i = 0; i < 6; ++i) {
+    for (int k = 0; k < 20; ++k) ASSERT_TRUE(m.reply(++seq, ReplyKind::kAck));
+    r.cycle();
+    log.take(r.snap);
+  }
+  for (int i = 0; i < 20; ++i) {
+    r.cycle();
+    log.take(r.snap);
+  }
+  const auto& c = r.hal.counters();
+  EXPECT_GT(c.human_dropped, 0u);
+  EXPECT_EQ(r.snap.human.dropped, c.human_dropped);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "human channel queue full")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "dropped")) << r.hal.last_reject();
+  EXPECT_EQ(log.replies.size() + c.human_dropped, static_cast<std::size_t>(seq));
+  for (std::size_t k = 1; k < log.replies.size(); ++k) {
+    EXPECT_LT(log.replies[k - 1].prompt_seq, log.replies[k].prompt_seq) << k;
+  }
+  for (int n : log.per_cycle) EXPECT_LE(n, static_cast<int>(kHumanPerCycle));
+  EXPECT_EQ(r.hal.human_waiting(), 0u);
+  EXPECT_TRUE(r.snap.drives_trusted);
+}
+
+TEST(CanHalHuman, MessagesFromBeforeActivateAreDiscardedAsStale) {
+  Rig r;
+  // A module that talks before it is started: the frames arrive during configure().
+  ASSERT_TRUE(r.bench.joystick.command(UserCommandKind::kGoTo, 5));
+  ASSERT_TRUE(r.bench.joystick.reply(1, ReplyKind::kDone));
+  ASSERT_TRUE(r.hal.init().ok);
+  ASSERT_TRUE(r.hal.configure().ok);
+  EXPECT_EQ(r.hal.human_waiting(), 2u);
+  // A "go to" from before the start must not start a drive now.
+  ASSERT_TRUE(r.hal.activate().ok);
+  EXPECT_EQ(r.hal.human_waiting(), 0u);
+  EXPECT_EQ(r.hal.counters().human_dropped, 2u);
+  EXPECT_TRUE(contains(r.hal.last_reject(), "2 messages received before activate()")) << r.hal.last_reject();
+  r.cycle();
+  EXPECT_EQ(r.snap.human.command_count, 0);
+  EXPECT_EQ(r.snap.human.reply_count, 0);
+  EXPECT_EQ(r.snap.human.dropped, 2u);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // Scripted fake devices for the CanHal and Controller tests, each on its own
 // node of a VirtualBus: a CiA 402 drive (NMT, expedited SDO server over a small
 // fixed object dictionary, power state machine, TPDO1/TPDO2 on SYNC, EMCY), the
-// laser (scans from the hal/devices encoder), the BMS and the joystick. The
+// laser (scans from the hal/devices encoder), the BMS and the user-input module
+// (joystick plus the human channel: prompts in, replies and commands out). The
 // Bench ties them to a SimClock: every sleep of the controller steps the bus
 // and the devices, so a run is deterministic and replays exactly.
 // Allocation-free on purpose: the allocation test runs them in the same process.
@@ -21,6 +22,7 @@
 #include "marca/hal/devices/bms.hpp"
 #include "marca/hal/devices/joystick.hpp"
 #include "marca/hal/devices/laser.hpp"
+#include "marca/hal/hmi/hmi.hpp"
 #include "marca/rt/clock.hpp"
 
 namespace canhal_test {
@@ -366,9 +368,43 @@ class FakeBms final : public FakeNode {
 
 class FakeJoystick final : public FakeNode {
  public:
-  explicit FakeJoystick(co::NodeId id) : FakeNode(id, 100), enc_(id) { state.deadman = true; }
+  static constexpr std::size_t kPromptLog = 256;  // a ring: the newest kPromptLog prompts
+
+  explicit FakeJoystick(co::NodeId id) : FakeNode(id, 100), prompt_decoder(id), enc_(id) {
+    state.deadman = true;
+  }
   marca::hal::JoystickState state{};
   bool sending = true;
+
+  // Human channel, module side.
+  marca::hal::hmi::PromptDecoder prompt_decoder;
+  std::uint64_t prompts_seen = 0;  // accepted prompts (the ring below holds the newest)
+  std::array<marca::hal::hmi::Prompt, kPromptLog> prompts{};
+  std::uint16_t command_seq = 0;
+
+  const marca::hal::hmi::Prompt& prompt_at(std::uint64_t k) const { return prompts[k % kPromptLog]; }
+  bool reply(std::uint16_t prompt_seq, marca::hal::hmi::ReplyKind kind, std::uint8_t choice = 0) {
+    marca::hal::hmi::Reply r{};
+    r.prompt_seq = prompt_seq;
+    r.kind = kind;
+    r.choice = choice;
+    CanFrame f{};
+    if (!marca::hal::hmi::encode(r, f, id_)) return false;
+    send(f);
+    return true;
+  }
+  // Numbers commands itself, like the real module (+1 per command).
+  bool command(marca::hal::hmi::UserCommandKind kind, std::uint16_t place = marca::hal::hmi::kNoPlace) {
+    marca::hal::hmi::UserCommand c{};
+    c.seq = static_cast<std::uint16_t>(command_seq + 1u);
+    c.kind = kind;
+    c.place = place;
+    CanFrame f{};
+    if (!marca::hal::hmi::encode(c, f, id_)) return false;
+    command_seq = c.seq;
+    send(f);
+    return true;
+  }
 
  protected:
   void on_frame(const CanFrame& f, std::int64_t now_ns) override {
@@ -376,6 +412,13 @@ class FakeJoystick final : public FakeNode {
     if (!f.is_extended() && f.id == 0x080 && f.len == 0 && operational() && sending) {
       CanFrame out{};
       if (enc_.encode(state, out)) send(out);
+    }
+    if (!f.is_extended() && f.id == marca::hal::hmi::prompt_id(id_)) {
+      marca::hal::hmi::Prompt p{};
+      if (prompt_decoder.decode(f, p) == marca::hal::hmi::Reject::kNone) {
+        prompts[prompts_seen % kPromptLog] = p;
+        ++prompts_seen;
+      }
     }
   }
 

@@ -3,6 +3,10 @@
 // cycle into: read() = drain the port (bounded) -> decode -> SensorSnapshot;
 // write() = ActuatorCommand -> Master -> frames out, with a bounded backlog that
 // retries refused frames next cycle, safety frames first.
+// The human channel (hal/hmi) rides along: replies and commands of the
+// user-input module go into SensorSnapshot::human (at most kHumanPerCycle of
+// each per cycle, the rest next cycle), ActuatorCommand::human's prompts go out
+// as ordinary non-safety frames behind the drives' frames.
 //
 // Start-up and shut-down (configure, activate, deactivate) are off the
 // real-time path: they poll the port in bounded loops paced by the Clock, so a
@@ -23,6 +27,7 @@
 #include "marca/hal/devices/joystick.hpp"
 #include "marca/hal/devices/laser.hpp"
 #include "marca/hal/hal.hpp"
+#include "marca/hal/hmi/hmi.hpp"
 #include "marca/rt/clock.hpp"
 #include "marca/rt/ring.hpp"
 
@@ -33,6 +38,10 @@ namespace marca::hal::canhal {
 // queueing twice, so the backlog holds at most a few of those plus SDO/NMT.
 inline constexpr std::size_t kTxBacklogDepth = 64;
 inline constexpr std::size_t kEventDepth = 64;  // power of two (rt::Ring)
+// Human-channel messages decoded but not yet handed to the agents. A person
+// and a speech recogniser produce a few per minute; this holds four cycles'
+// worth of a module gone babbling before it drops (counted, with a reason).
+inline constexpr std::size_t kHumanQueueDepth = 32;
 
 // Sees every frame the HAL received or sent (bus recording). Called on the
 // real-time path: implementations must not block or allocate.
@@ -66,6 +75,16 @@ struct CanHalCounters {
   std::uint64_t events_dropped{0};     // Master events the event ring could not hold
   std::uint64_t calls_in_wrong_state{0};
   std::uint64_t laser_scans{0};
+  // Human channel (node 5's 0x285 replies, 0x385 commands, 0x205 prompts).
+  std::uint64_t human_replies{0};    // replies accepted by the decoder
+  std::uint64_t human_commands{0};   // commands accepted by the decoder
+  std::uint64_t human_rejected{0};   // 0x285/0x385 frames the decoder refused (why: last_reject())
+  std::uint64_t human_deferred{0};   // messages handed over a cycle or more after they arrived
+  std::uint64_t human_dropped{0};    // messages lost: human queue full, or stale at activate()
+  std::uint64_t prompts_queued{0};   // prompts encoded into the TX backlog
+  std::uint64_t prompts_sent{0};     // prompt frames the port took
+  std::uint64_t prompts_refused{0};  // prompts check() refused (or no module on the bus): not sent
+  std::uint64_t prompts_dropped{0};  // prompts the full TX backlog could not hold or gave up
 };
 
 // Why the HAL is not fully healthy right now, most serious first.
@@ -115,6 +134,10 @@ class CanHal final : public Hal {
   [[nodiscard]] const devices::LaserReassembler& laser() const noexcept { return laser_; }
   [[nodiscard]] const devices::BmsDecoder& bms() const noexcept { return bms_; }
   [[nodiscard]] const devices::JoystickDecoder& joystick() const noexcept { return joystick_; }
+  // The human channel's decoder (rejects by reason, its last reject text, seq gaps).
+  [[nodiscard]] const hmi::ModuleDecoder& human() const noexcept { return human_; }
+  // Replies and commands decoded and waiting for a later snapshot.
+  [[nodiscard]] std::size_t human_waiting() const noexcept { return human_count_; }
   [[nodiscard]] const DeviceLayout& layout() const noexcept { return layout_; }
   [[nodiscard]] std::size_t tx_backlog() const noexcept { return backlog_count_; }
   // Master events (boot, heartbeat lost, EMCY, trust lost...) for a logger. Single
@@ -127,12 +150,22 @@ class CanHal final : public Hal {
     bool safety{false};
     std::uint64_t cycle{0};
   };
+  struct HumanMessage {
+    hmi::Message kind{hmi::Message::kNone};
+    hmi::Reply reply{};
+    hmi::UserCommand command{};
+    bool deferred{false};  // already counted as deferred once
+  };
 
   void pump_rx(std::int64_t now_ns, std::uint32_t budget) noexcept;
   void handle_frame(const CanFrame& f, std::int64_t now_ns) noexcept;
   void watch_bus(std::int64_t now_ns) noexcept;
-  void run_master(std::int64_t now_ns) noexcept;
-  void queue_tx(const CanFrame& f) noexcept;
+  // prompts: queued after the Master's frames of this tick, before the flush.
+  void run_master(std::int64_t now_ns, const HumanOutbox* prompts = nullptr) noexcept;
+  [[nodiscard]] bool queue_tx(const CanFrame& f) noexcept;
+  void queue_prompts(const HumanOutbox& h) noexcept;
+  void on_human_frame(const CanFrame& f) noexcept;
+  void deliver_human(HumanInbox& out) noexcept;
   void flush_tx() noexcept;
   void drain_events() noexcept;
   void apply_command(std::int64_t now_ns, const ActuatorCommand& cmd) noexcept;
@@ -152,6 +185,7 @@ class CanHal final : public Hal {
   devices::LaserReassembler laser_;
   devices::BmsDecoder bms_;
   devices::JoystickDecoder joystick_;
+  hmi::ModuleDecoder human_;
 
   LifecycleState state_{LifecycleState::kUnconfigured};
   bool initialised_{false};
@@ -170,6 +204,13 @@ class CanHal final : public Hal {
   BusState bus_state_{BusState::kErrorActive};
   std::array<std::uint32_t, 4> device_ids_{};  // laser header, laser segment, BMS status, BMS alarm
   std::uint32_t joystick_id_{0};
+  std::uint8_t module_node_{hmi::kNodeModule};  // the user-input module (the joystick's node)
+  bool module_present_{false};
+  std::uint32_t reply_id_{0};
+  std::uint32_t command_id_{0};
+  std::uint32_t prompt_id_{0};
+  std::array<HumanMessage, kHumanQueueDepth> human_q_{};  // arrival order
+  std::size_t human_count_{0};
   std::array<int, kDeviceCount> slot_{};       // Master node slot per Device, -1 when absent
   BatteryStatus battery_{};
   JoystickState joystick_state_{};
