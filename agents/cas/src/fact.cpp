@@ -1,6 +1,8 @@
 // TermTable: interning of action and proposition terms by structural equality.
 #include "marca/agents/cas/fact.hpp"
 
+#include <charconv>
+
 namespace marca::agents::cas {
 
 acl::TermStatus copy_term(acl::TermView src, acl::TermWriter& w) noexcept {
@@ -124,5 +126,101 @@ std::size_t TermTable::live_count() const noexcept {
   for (const Slot& s : slots_) n += s.live ? 1U : 0U;
   return n;
 }
+
+void TextOut::put(std::string_view s) noexcept {
+  if (truncated_ || cap_ == 0) return;
+  constexpr std::string_view kMarker = "...";
+  if (s.size() <= cap_ - len_) {
+    for (char c : s) buf_[len_++] = c;
+    return;
+  }
+  // Does not fit: fill what fits, then overwrite the tail with the marker.
+  for (std::size_t k = 0; len_ < cap_ && k < s.size(); ++k) buf_[len_++] = s[k];
+  const std::size_t m = kMarker.size() < cap_ ? kMarker.size() : cap_;
+  for (std::size_t k = 0; k < m; ++k) buf_[cap_ - m + k] = kMarker[k];
+  len_ = cap_;
+  truncated_ = true;
+}
+
+namespace {
+
+void put_number(TextOut& out, acl::TermView t) noexcept {
+  std::array<char, 32> tmp{};
+  std::to_chars_result r{};
+  if (t.kind() == acl::TermKind::kInteger) {
+    r = std::to_chars(tmp.data(), tmp.data() + tmp.size(), t.integer());
+  } else {
+    r = std::to_chars(tmp.data(), tmp.data() + tmp.size(), t.real());
+  }
+  if (r.ec != std::errc{}) {
+    out.put('?');
+    return;
+  }
+  out.put(std::string_view(tmp.data(), static_cast<std::size_t>(r.ptr - tmp.data())));
+}
+
+void put_digits(TextOut& out, unsigned v, int width) noexcept {
+  std::array<char, 8> d{};
+  for (int k = width - 1; k >= 0; --k) {
+    d[static_cast<std::size_t>(k)] = static_cast<char>('0' + v % 10U);
+    v /= 10U;
+  }
+  out.put(std::string_view(d.data(), static_cast<std::size_t>(width)));
+}
+
+void format_at(acl::TermView t, TextOut& out, std::size_t depth) noexcept {
+  using acl::TermKind;
+  if (!t.valid()) {
+    out.put("<none>");
+    return;
+  }
+  switch (t.kind()) {
+    case TermKind::kSymbol: out.put(t.text()); return;
+    case TermKind::kString:
+    case TermKind::kByteString: {
+      out.put('"');
+      for (char c : t.text()) {
+        if (c == '"' || c == '\\') out.put('\\');
+        out.put(c);
+      }
+      out.put('"');
+      return;
+    }
+    case TermKind::kInteger:
+    case TermKind::kFloat: put_number(out, t); return;
+    case TermKind::kDateTime: {
+      const acl::DateTime d = t.datetime();
+      put_digits(out, d.year, 4);
+      put_digits(out, d.month, 2);
+      put_digits(out, d.day, 2);
+      out.put('T');
+      put_digits(out, d.hour, 2);
+      put_digits(out, d.minute, 2);
+      put_digits(out, d.second, 2);
+      put_digits(out, d.millisecond, 3);
+      if (d.designator != '\0') out.put(d.designator);
+      return;
+    }
+    case TermKind::kList: {
+      if (depth >= acl::kMaxTermDepth) {
+        out.put("(...)");
+        return;
+      }
+      out.put('(');
+      bool first = true;
+      for (acl::TermView c = t.first_child(); c.valid(); c = c.next()) {
+        if (!first) out.put(' ');
+        first = false;
+        format_at(c, out, depth + 1U);
+      }
+      out.put(')');
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+void format_term(acl::TermView t, TextOut& out) noexcept { format_at(t, out, 0); }
 
 }  // namespace marca::agents::cas

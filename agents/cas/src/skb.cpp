@@ -154,6 +154,7 @@ SkbResult Skb::assert_fact(const Fact& f) noexcept {
   facts_[count_++] = f;
   terms_.retain(f.term);
   ++counters_.asserted;
+  journal_.record(true, f, terms_);
   (void)push_event(Event{EventKind::kAsserted, f, kNoAgent, acl::Performative::kInform});
   return SkbResult::kAdded;
 }
@@ -168,6 +169,7 @@ SkbResult Skb::remove_at(std::size_t index) noexcept {
   facts_[index] = facts_[count_ - 1U];
   --count_;
   ++counters_.retracted;
+  journal_.record(false, f, terms_);
   (void)push_event(Event{EventKind::kRetracted, f, kNoAgent, acl::Performative::kInform});
   terms_.release(f.term);  // the event still retains it
   return SkbResult::kRemoved;
@@ -207,6 +209,118 @@ std::size_t Skb::forget(TermRef term) noexcept {
     ++removed;
   }
   return removed;
+}
+
+// ---- journal ----
+
+void SkbJournal::record(bool added, const Fact& f, const TermTable& terms) noexcept {
+  std::size_t slot = 0;
+  if (count_ == kSkbJournal) {
+    slot = head_;
+    head_ = (head_ + 1U) % kSkbJournal;
+    ++overwritten_;
+  } else {
+    slot = (head_ + count_) % kSkbJournal;
+    ++count_;
+  }
+  JournalEntry& e = ring_[slot];
+  e.seq = next_seq_++;
+  e.added = added;
+  e.fact = f;
+  TextOut out(e.text.data(), e.text.size());
+  format_term(terms.view(f.term), out);
+  e.text_len = static_cast<std::uint8_t>(out.size());
+  e.text_truncated = out.truncated();
+}
+
+const JournalEntry* SkbJournal::find(std::uint64_t seq) const noexcept {
+  if (seq < first_seq() || seq > last_seq()) return nullptr;
+  const auto offset = static_cast<std::size_t>(seq - first_seq());
+  return &ring_[(head_ + offset) % kSkbJournal];
+}
+
+namespace {
+
+void put_name(TextOut& out, AgentId who, const acl::AgentDirectory* dir) noexcept {
+  const std::string_view n = dir != nullptr ? dir->name(who) : std::string_view{};
+  if (!n.empty()) {
+    out.put(n);
+    return;
+  }
+  std::array<char, 3> d{};
+  std::size_t len = 0;
+  unsigned v = who;
+  do {
+    d[2U - len] = static_cast<char>('0' + v % 10U);
+    v /= 10U;
+    ++len;
+  } while (v != 0 && len < d.size());
+  out.put(std::string_view(d.data() + d.size() - len, len));
+}
+
+char letter(Modality m) noexcept {
+  switch (m) {
+    case Modality::kBelief: return 'B';
+    case Modality::kDesire: return 'D';
+    case Modality::kIntention: return 'I';
+  }
+  return '?';
+}
+
+}  // namespace
+
+std::size_t format_journal_entry(const JournalEntry& e, char* buf, std::size_t cap,
+                                 const acl::AgentDirectory* dir) noexcept {
+  TextOut out(buf, cap);
+  const Fact& f = e.fact;
+  const AgentId owner = f.depth > 0 ? f.prefix[0].agent : kNoAgent;
+  out.put(e.added ? '+' : '-');
+  for (std::size_t k = 0; k < f.depth && k < kMaxModalDepth; ++k) {
+    if (k > 0) out.put(' ');
+    out.put(letter(f.prefix[k].op));
+    if (f.prefix[k].agent != owner) {
+      out.put('_');
+      put_name(out, f.prefix[k].agent, dir);
+    }
+    if (f.prefix[k].negated) out.put(" not");
+  }
+  out.put(' ');
+  if (f.pred_negated) out.put("not ");
+  const std::string_view term = e.term_text();
+  auto put_term = [&]() { out.put(term); };
+  switch (f.pred) {
+    case Predicate::kHolds:
+      if (f.eval) {
+        out.put("Eval(");
+        put_term();
+        out.put(')');
+      } else {
+        put_term();
+      }
+      break;
+    case Predicate::kDone:
+    case Predicate::kFeasible:
+      out.put(f.pred == Predicate::kDone ? "Done(" : "Feasible(");
+      if (f.eval) out.put("Eval(");
+      put_term();
+      if (f.eval) out.put(')');
+      out.put(')');
+      break;
+    case Predicate::kAgent:
+      out.put("Agent(");
+      if (f.pred_agent == owner) {
+        out.put("self");
+      } else {
+        put_name(out, f.pred_agent, dir);
+      }
+      out.put(", ");
+      if (f.eval) out.put("Eval(");
+      put_term();
+      if (f.eval) out.put(')');
+      out.put(')');
+      break;
+  }
+  return out.size();
 }
 
 }  // namespace marca::agents::cas

@@ -23,6 +23,9 @@ inline constexpr std::size_t kSubgoals = 8;           // desire -> intention lin
 inline constexpr std::size_t kSelectorLog = 16;       // Smart Selector decisions kept
 inline constexpr std::size_t kBridgeLog = 16;         // refused sends / bad input kept
 inline constexpr std::size_t kSelectorFeatures = 8;   // discrete state features
+inline constexpr std::size_t kSkbJournal = 32;        // SKB changes kept for the host's log
+inline constexpr std::size_t kJournalTermChars = 80;  // term text kept per journal entry
+inline constexpr std::size_t kReasonChars = 64;       // failure/refuse reason copied per term slot
 // Worst case of SKB events one incoming message can cause; the inbox is only
 // drained while this much room is left, so a burst of messages waits in the
 // bus instead of overflowing the event queue.

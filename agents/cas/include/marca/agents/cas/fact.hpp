@@ -159,4 +159,27 @@ class TermTable {
 // Copies the subtree at `src` into `w` (bounded by the depth of terms).
 [[nodiscard]] acl::TermStatus copy_term(acl::TermView src, acl::TermWriter& w) noexcept;
 
+// Bounded text output for log lines: never writes past `cap`; once full it
+// keeps the last bytes for the marker "..." so that a cut line says so.
+class TextOut {
+ public:
+  TextOut(char* buf, std::size_t cap) noexcept : buf_(buf), cap_(cap) {}
+  void put(std::string_view s) noexcept;
+  void put(char c) noexcept { put(std::string_view(&c, 1)); }
+  [[nodiscard]] std::size_t size() const noexcept { return len_; }
+  [[nodiscard]] bool truncated() const noexcept { return truncated_; }
+  [[nodiscard]] std::string_view view() const noexcept { return {buf_, len_}; }
+
+ private:
+  char* buf_;
+  std::size_t cap_;
+  std::size_t len_{0};
+  bool truncated_{false};
+};
+
+// A term as SL text: symbols bare, strings quoted (\" and \\ escaped),
+// shortest round-trip numbers, lists in parentheses: (go-to "Ana's office").
+// Allocation-free; recursion is bounded by acl::kMaxTermDepth.
+void format_term(acl::TermView t, TextOut& out) noexcept;
+
 }  // namespace marca::agents::cas

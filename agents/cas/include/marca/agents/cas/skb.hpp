@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "marca/acl/agent_directory.hpp"
 #include "marca/acl/performative.hpp"
 #include "marca/agents/cas/fact.hpp"
 
@@ -83,6 +84,54 @@ struct SkbCounters {
   std::uint32_t bad_fact{0};
 };
 
+// One SKB change as the host's log sees it. The term text is a snapshot taken
+// when the change was made: by the time the host reads the journal the term
+// may have been forgotten and its slot reused, so `fact.term` alone would lie.
+struct JournalEntry {
+  std::uint64_t seq{0};    // 1, 2, 3, ... per SKB; 0: empty
+  bool added{true};        // + (assert) or - (retract)
+  Fact fact{};             // modal nesting, predicate, term ref at the time
+  std::uint8_t text_len{0};
+  bool text_truncated{false};  // the term was longer than kJournalTermChars
+  std::array<char, kJournalTermChars> text{};
+  [[nodiscard]] std::string_view term_text() const noexcept { return {text.data(), text_len}; }
+};
+
+// Ring of the last kSkbJournal changes, overwriting the oldest (counted). The
+// host reads it between steps by sequence number:
+//   for (auto s = last + 1; s <= j.last_seq(); ++s) if (auto* e = j.find(s)) ...
+// Not for a concurrent reader: the sim reads it in lockstep after the cycle.
+class SkbJournal {
+ public:
+  void record(bool added, const Fact& f, const TermTable& terms) noexcept;
+  // The newest sequence number (0: nothing recorded yet).
+  [[nodiscard]] std::uint64_t last_seq() const noexcept { return next_seq_ - 1U; }
+  // The oldest sequence number still held (last_seq() + 1 when empty).
+  [[nodiscard]] std::uint64_t first_seq() const noexcept { return next_seq_ - count_; }
+  // The entry `seq`, or nullptr when it was overwritten or not yet made.
+  [[nodiscard]] const JournalEntry* find(std::uint64_t seq) const noexcept;
+  [[nodiscard]] std::size_t size() const noexcept { return count_; }
+  [[nodiscard]] static constexpr std::size_t capacity() noexcept { return kSkbJournal; }
+  [[nodiscard]] std::uint64_t overwritten() const noexcept { return overwritten_; }
+
+ private:
+  std::array<JournalEntry, kSkbJournal> ring_{};
+  std::size_t head_{0};  // index of the oldest entry
+  std::size_t count_{0};
+  std::uint64_t next_seq_{1};
+  std::uint64_t overwritten_{0};
+};
+
+// One entry as an acl.log note, e.g. `+I Done((go-to p1))`,
+// `-D Done((plan (go-to "Ana's office")))`, `+B B_agenda D Done((open-door "door-3"))`,
+// `+B not Feasible((go-to p1))`, `+B (pose p1 0.2 12.3 0.21)`.
+// Layers about the SKB's owner (the outer layer's agent) print without an
+// agent; others print _name with `dir`, _<id> without. "not" is the negation
+// after a layer (B_j not I_i ...). Writes at most `cap` bytes (no NUL) and
+// returns the length; a line cut short ends in "...".
+std::size_t format_journal_entry(const JournalEntry& e, char* buf, std::size_t cap,
+                                 const acl::AgentDirectory* dir = nullptr) noexcept;
+
 class Skb {
  public:
   static constexpr std::size_t kCapacity = kSkbFacts;
@@ -121,6 +170,8 @@ class Skb {
   [[nodiscard]] std::size_t event_room() const noexcept { return kEventQueue - ev_count_; }
 
   [[nodiscard]] const SkbCounters& counters() const noexcept { return counters_; }
+  // Every + and - made to this SKB, for the host's log.
+  [[nodiscard]] const SkbJournal& journal() const noexcept { return journal_; }
 
  private:
   SkbResult remove_at(std::size_t index) noexcept;
@@ -132,6 +183,7 @@ class Skb {
   std::size_t ev_count_{0};
   TermTable terms_{};
   SkbCounters counters_{};
+  SkbJournal journal_{};
 };
 
 }  // namespace marca::agents::cas
