@@ -196,8 +196,6 @@ class TabularLearner : public cas::SmartSelector {
   double epsilon_{0.0};
   std::string_view last_reason_{};
   std::uint64_t seq_{0};
-
-  friend struct Persistence;
 };
 
 }  // namespace marca::agents::learning

@@ -1,0 +1,378 @@
+// The learners' behaviour: convergence on a known MDP, per-pair learning
+// rates, epsilon decay, eligibility, unit mapping by name, SARSA's on-policy
+// target, Double Q and UCB1 sanity, frozen mode, bad input counted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fixtures.hpp"
+#include "marca/agents/learning/learners.hpp"
+#include "marca/agents/learning/slot.hpp"
+
+namespace marca::agents::learning::test {
+namespace {
+
+LearnerConfig chain_config() {
+  LearnerConfig c{};
+  c.gamma = 0.9;
+  c.epsilon0 = 0.5;
+  c.epsilon_min = 0.05;
+  c.epsilon_decay = 0.9995;
+  c.seed = 7;
+  return c;
+}
+
+// After training, the greedy policy is optimal (right everywhere) and Q is
+// near `want`: tightly for the greedy action (visited all the time), more
+// loosely for "stay", which only exploration visits (its learning rate has
+// decayed less far along its fixed point).
+template <class L>
+void expect_converges(const std::array<std::array<double, 2>, ChainMdp::kStates>& want, double tol_right,
+                      double tol_stay) {
+  static L l(chain_config(), kChainSpace, kChainActions);
+  l.reset();
+  train_chain(l, 20000, 11);
+  for (std::size_t s = 0; s < ChainMdp::kTerminal; ++s) {
+    EXPECT_EQ(l.best_action(s), ChainMdp::kRight) << "state " << s;
+    EXPECT_NEAR(l.q(s, ChainMdp::kRight), want[s][ChainMdp::kRight], tol_right) << "state " << s;
+    EXPECT_NEAR(l.q(s, ChainMdp::kStay), want[s][ChainMdp::kStay], tol_stay) << "state " << s;
+    EXPECT_GT(l.visits(s, ChainMdp::kStay), 0U);
+  }
+}
+
+TEST(QLearning, ConvergesToOptimalQOnChain) { expect_converges<QLearning>(ChainMdp::optimal_q(0.9), 1e-6, 0.05); }
+TEST(Sarsa, LearnsTheEpsilonGreedyPolicysQOnChain) {
+  // On-policy: the Q of the epsilon-greedy policy it follows (epsilon at its floor).
+  expect_converges<Sarsa>(ChainMdp::epsilon_greedy_q(0.9, chain_config().epsilon_min), 0.3, 0.5);
+}
+TEST(DoubleQ, ConvergesToOptimalQOnChain) { expect_converges<DoubleQ>(ChainMdp::optimal_q(0.9), 1e-3, 0.2); }
+
+TEST(QLearning, RuleFourWithPerPairDecayingRate) {
+  LearnerConfig c = chain_config();
+  c.omega = 0.8;
+  QLearning l(c, kChainSpace, kChainActions);
+  EXPECT_DOUBLE_EQ(l.alpha(0, 0), 1.0);
+  double q = 0.0;
+  for (int n = 0; n < 50; ++n) {
+    const double alpha = 1.0 / std::pow(1.0 + n, 0.8);
+    EXPECT_NEAR(l.alpha(0, ChainMdp::kStay), alpha, 1e-12);
+    // s' = 3 whose Q is 0: target = r.
+    l.learn_action(0, ChainMdp::kStay, 2.0, 3);
+    q = (1.0 - alpha) * q + alpha * 2.0;
+    EXPECT_NEAR(l.q(0, ChainMdp::kStay), q, 1e-12);
+    EXPECT_EQ(l.visits(0, ChainMdp::kStay), static_cast<std::uint32_t>(n + 1));
+  }
+  // Other pairs keep their own rate.
+  EXPECT_DOUBLE_EQ(l.alpha(0, ChainMdp::kRight), 1.0);
+  EXPECT_DOUBLE_EQ(l.alpha(1, ChainMdp::kStay), 1.0);
+  EXPECT_EQ(l.visits(1, ChainMdp::kStay), 0U);
+  // Bootstrap on max_a' Q(s', a').
+  l.learn_action(2, ChainMdp::kRight, 1.0, 0);
+  EXPECT_NEAR(l.q(2, ChainMdp::kRight), 1.0 + 0.9 * l.q(0, ChainMdp::kStay), 1e-12);
+}
+
+TEST(QLearning, OmegaIsClampedIntoTheConvergentRange) {
+  LearnerConfig c = chain_config();
+  c.omega = 0.2;
+  QLearning low(c, kChainSpace, kChainActions);
+  EXPECT_GT(low.config().omega, 0.5);
+  c.omega = 3.0;
+  QLearning high(c, kChainSpace, kChainActions);
+  EXPECT_LE(high.config().omega, 1.0);
+}
+
+TEST(Epsilon, DecaysPerDecisionToItsFloor) {
+  LearnerConfig c = chain_config();
+  c.epsilon0 = 0.4;
+  c.epsilon_decay = 0.99;
+  c.epsilon_min = 0.1;
+  QLearning l(c, kChainSpace, kChainActions);
+  const std::array<bool, kMaxActions> both{true, true, false, false};
+  EXPECT_DOUBLE_EQ(l.epsilon(), 0.4);
+  for (int k = 1; k <= 300; ++k) {
+    (void)l.choose_action(0, both);
+    EXPECT_NEAR(l.epsilon(), std::max(0.1, 0.4 * std::pow(0.99, k)), 1e-9) << k;
+  }
+  EXPECT_DOUBLE_EQ(l.epsilon(), 0.1);
+}
+
+TEST(Epsilon, OneExploresAlwaysZeroNever) {
+  LearnerConfig c = chain_config();
+  c.epsilon0 = 1.0;
+  c.epsilon_min = 1.0;
+  c.epsilon_decay = 1.0;
+  QLearning explorer(c, kChainSpace, kChainActions);
+  c.epsilon0 = 0.0;
+  c.epsilon_min = 0.0;
+  QLearning exploiter(c, kChainSpace, kChainActions);
+  exploiter.learn_action(0, ChainMdp::kRight, 5.0, 1);
+  const std::array<bool, kMaxActions> both{true, true, false, false};
+  std::array<int, 2> picks{};
+  for (int k = 0; k < 2000; ++k) {
+    picks[explorer.choose_action(0, both)]++;
+    EXPECT_EQ(explorer.last_reason(), "explore");
+    EXPECT_EQ(exploiter.choose_action(0, both), ChainMdp::kRight);
+    EXPECT_EQ(exploiter.last_reason(), "exploit");
+  }
+  // Uniform exploration: both actions about half the time (binomial, 2000 draws).
+  EXPECT_GT(picks[0], 800);
+  EXPECT_GT(picks[1], 800);
+  EXPECT_EQ(explorer.counters().explorations, 2000U);
+  EXPECT_EQ(exploiter.counters().exploitations, 2000U);
+}
+
+class Eligibility : public ::testing::TestWithParam<Algorithm> {};
+
+TEST_P(Eligibility, IneligibleUnitsAreNeverChosen) {
+  LearnerConfig c = nav_learner_config();
+  c.epsilon0 = 1.0;  // explore as much as possible
+  c.epsilon_decay = 1.0;
+  c.epsilon_min = 1.0;
+  static LearnerSlot slot;
+  ASSERT_TRUE(slot.emplace(GetParam(), c));
+  TabularLearner& l = slot.learner();
+  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman);
+  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human, nullptr};
+  SplitMix64 rng(3);
+  for (int k = 0; k < 20000; ++k) {
+    std::array<bool, cas::kSkillUnits> eligible{};
+    for (std::size_t u = 0; u < cas::kSkillUnits; ++u) eligible[u] = (rng.next() & 1U) != 0;
+    const cas::SelectorState s = kNavStateSpace.decode(rng.below(72));
+    const cas::UnitChoice ch = l.select(s, cas::ActionKind::kGoTo, units, eligible);
+    const bool any = eligible[0] || eligible[1] || eligible[2];
+    if (!any) {
+      EXPECT_EQ(ch.unit, 0xFF);
+      EXPECT_EQ(ch.reason, "no eligible unit");
+      continue;
+    }
+    ASSERT_LT(ch.unit, 3U);
+    ASSERT_TRUE(eligible[ch.unit]) << "unit " << int{ch.unit} << " at " << k;
+    if (static_cast<int>(eligible[0]) + eligible[1] + eligible[2] == 1) {
+      EXPECT_EQ(ch.reason, "only eligible");
+    }
+    l.reward(s, ch.unit, rng.uniform() - 0.5, kNavStateSpace.decode(rng.below(72)));
+  }
+  // Unit slot 3 is empty; an eligible nullptr is never chosen either.
+  EXPECT_EQ(l.counters().bad_units, 0U);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Eligibility,
+                         ::testing::Values(Algorithm::kQLearning, Algorithm::kSarsa, Algorithm::kDoubleQ,
+                                           Algorithm::kUcb),
+                         [](const auto& p) {
+                           std::string n(to_string(p.param));
+                           for (char& ch : n) if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(UnitMapping, ByNameWhateverTheRegistrationOrder) {
+  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman),
+      other("teleop");
+  static QLearning l;
+  // NavigationalAgent's order: reactive, deliberative, human.
+  l.bind_units({&reactive, &deliberative, &human, nullptr});
+  EXPECT_EQ(l.action_of_unit(0), static_cast<std::uint8_t>(NavAction::kReactive));
+  EXPECT_EQ(l.action_of_unit(1), static_cast<std::uint8_t>(NavAction::kDeliberative));
+  EXPECT_EQ(l.action_of_unit(2), static_cast<std::uint8_t>(NavAction::kHuman));
+  EXPECT_EQ(l.action_of_unit(3), TabularLearner::kNoAction);
+  // Another order and an unknown unit.
+  l.bind_units({&other, &human, &reactive, &deliberative});
+  EXPECT_EQ(l.action_of_unit(0), TabularLearner::kNoAction);
+  EXPECT_EQ(l.action_of_unit(1), static_cast<std::uint8_t>(NavAction::kHuman));
+  EXPECT_EQ(l.action_of_unit(3), static_cast<std::uint8_t>(NavAction::kDeliberative));
+  // The reward lands on the action of the unit, not on the unit's index.
+  const cas::SelectorState s = kNavStateSpace.decode(10);
+  const std::size_t si = kNavStateSpace.index(s).index;
+  l.reward(s, 2, 7.0, kNavStateSpace.decode(11));
+  EXPECT_EQ(l.visits(si, static_cast<std::size_t>(NavAction::kReactive)), 1U);
+  EXPECT_EQ(l.visits(si, static_cast<std::size_t>(NavAction::kHuman)), 0U);
+  l.reward(s, 0, 7.0, s);  // "teleop" is no action
+  EXPECT_EQ(l.counters().bad_units, 1U);
+}
+
+TEST(UnitMapping, UnknownUnitIsNeverChosen) {
+  NamedUnit other("teleop"), reactive("reactive");
+  LearnerConfig c = nav_learner_config();
+  c.epsilon0 = 1.0;
+  c.epsilon_min = 1.0;
+  QLearning l(c);
+  for (int k = 0; k < 100; ++k) {
+    const cas::UnitChoice ch = l.select(kNavStateSpace.decode(0), cas::ActionKind::kGoTo,
+                                        {&other, &reactive, nullptr, nullptr}, {true, true, false, false});
+    EXPECT_EQ(ch.unit, 1U);
+    EXPECT_EQ(ch.reason, "only eligible");
+  }
+  EXPECT_EQ(l.counters().unknown_units, 100U);
+}
+
+TEST(Sarsa, BootstrapsOnTheActionActuallyTaken) {
+  LearnerConfig c = chain_config();
+  Sarsa sarsa(c, kChainSpace, kChainActions);
+  QLearning ql(c, kChainSpace, kChainActions);
+  // Make Q(1, right) = 10 and Q(1, stay) = 2 in both (first updates: alpha 1).
+  for (TabularLearner* l : {static_cast<TabularLearner*>(&sarsa), static_cast<TabularLearner*>(&ql)}) {
+    l->learn_action(1, ChainMdp::kRight, 10.0, ChainMdp::kTerminal);
+    l->learn_action(1, ChainMdp::kStay, 2.0, ChainMdp::kTerminal);
+    l->end_episode();
+  }
+  ASSERT_DOUBLE_EQ(sarsa.q(1, ChainMdp::kRight), 10.0);
+  ASSERT_DOUBLE_EQ(sarsa.q(1, ChainMdp::kStay), 2.0);
+  // (0, right, 0, 1) then the agent stays in 1.
+  sarsa.learn_action(0, ChainMdp::kRight, 0.0, 1);
+  EXPECT_TRUE(sarsa.pending());
+  EXPECT_DOUBLE_EQ(sarsa.q(0, ChainMdp::kRight), 0.0);  // waits for a'
+  sarsa.learn_action(1, ChainMdp::kStay, 1.0, 1);
+  EXPECT_NEAR(sarsa.q(0, ChainMdp::kRight), 0.9 * 2.0, 1e-12);
+  ql.learn_action(0, ChainMdp::kRight, 0.0, 1);
+  EXPECT_NEAR(ql.q(0, ChainMdp::kRight), 0.9 * 10.0, 1e-12);
+  // end_episode closes the pending one as terminal: target = r.
+  sarsa.end_episode();
+  EXPECT_FALSE(sarsa.pending());
+  EXPECT_EQ(sarsa.visits(1, ChainMdp::kStay), 2U);
+}
+
+TEST(DoubleQ, MeanOfTwoTablesAndVisitsOfBoth) {
+  DoubleQ l(chain_config(), kChainSpace, kChainActions);
+  EXPECT_EQ(l.table_count(), 2U);
+  for (int k = 0; k < 200; ++k) l.learn_action(0, ChainMdp::kStay, 3.0, ChainMdp::kTerminal);
+  EXPECT_EQ(l.visits(0, ChainMdp::kStay), 200U);
+  const std::uint32_t n0 = l.table(0).visits(0, ChainMdp::kStay);
+  const std::uint32_t n1 = l.table(1).visits(0, ChainMdp::kStay);
+  EXPECT_EQ(n0 + n1, 200U);
+  // Each table is updated about half the time (fair coin).
+  EXPECT_GT(n0, 60U);
+  EXPECT_GT(n1, 60U);
+  EXPECT_NEAR(l.q(0, ChainMdp::kStay), 0.5 * (l.table(0).q(0, 0) + l.table(1).q(0, 0)), 1e-12);
+  EXPECT_NEAR(l.q(0, ChainMdp::kStay), 3.0, 1e-9);  // terminal s': target = r
+}
+
+TEST(DoubleQ, LessOverestimationThanQLearningOnNoisyRewards) {
+  // One state, both actions pay N(0,1)-like noise with mean 0 and go to a
+  // state whose actions also pay noise: max over noisy estimates is biased up.
+  const StateSpace space{{2}};
+  const ActionSet acts{{"a", "b"}, 2};
+  LearnerConfig c{};
+  c.gamma = 0.9;
+  c.seed = 5;
+  QLearning q(c, space, acts);
+  DoubleQ d(c, space, acts);
+  SplitMix64 rng(9);
+  for (int k = 0; k < 3000; ++k) {
+    const std::size_t a = rng.below(2);
+    const double r = (rng.uniform() - 0.5) * 4.0;
+    q.learn_action(0, a, r, 1);
+    d.learn_action(0, a, r, 1);
+    const std::size_t b = rng.below(2);
+    const double r1 = (rng.uniform() - 0.5) * 4.0;
+    q.learn_action(1, b, r1, 1);
+    d.learn_action(1, b, r1, 1);
+  }
+  const double qmax = std::max(q.q(0, 0), q.q(0, 1));
+  const double dmax = std::max(d.q(0, 0), d.q(0, 1));
+  EXPECT_LT(dmax, qmax);
+}
+
+TEST(Ucb1, TriesEveryArmThenPrefersTheBest) {
+  const StateSpace space{{1}};
+  const ActionSet acts{{"low", "high", "mid"}, 3};
+  LearnerConfig c{};
+  c.ucb_c = 0.5;
+  Ucb1 u(c, space, acts);
+  const std::array<bool, kMaxActions> all{true, true, true, false};
+  const std::array<double, 3> pay{0.0, 1.0, 0.5};
+  std::array<int, 3> plays{};
+  for (int k = 0; k < 3; ++k) {
+    const std::uint8_t a = u.choose_action(0, all);
+    EXPECT_EQ(u.last_reason(), "ucb");
+    plays[a]++;
+    u.learn_action(0, a, pay[a], 0);
+  }
+  EXPECT_EQ(plays, (std::array<int, 3>{1, 1, 1}));
+  for (int k = 0; k < 2000; ++k) {
+    const std::uint8_t a = u.choose_action(0, all);
+    plays[a]++;
+    u.learn_action(0, a, pay[a], 0);
+  }
+  EXPECT_GT(plays[1], 1800);
+  EXPECT_DOUBLE_EQ(u.q(0, 1), 1.0);
+  EXPECT_DOUBLE_EQ(u.q(0, 2), 0.5);
+  EXPECT_EQ(u.best_action(0), 1U);
+  // Its index: mean + c sqrt(2 ln N / n).
+  const double n_total = 2003.0;
+  EXPECT_NEAR(u.index(0, 2), 0.5 + 0.5 * std::sqrt(2.0 * std::log(n_total) / plays[2]), 1e-9);
+}
+
+TEST(Frozen, GreedyAndNoUpdates) {
+  static QLearning l;
+  const std::size_t s = 0;  // O=LM=CO=0, RE=HE=low: the prior says deliberative
+  EXPECT_EQ(l.best_action(s), static_cast<std::uint8_t>(NavAction::kDeliberative));
+  l.set_frozen(true);
+  const std::array<bool, kMaxActions> all{true, true, true, false};
+  for (int k = 0; k < 500; ++k) {
+    EXPECT_EQ(l.choose_action(s, all), static_cast<std::uint8_t>(NavAction::kDeliberative));
+    EXPECT_EQ(l.last_reason(), "exploit");
+    l.learn_action(s, 0, 100.0, s);
+  }
+  EXPECT_EQ(l.counters().updates, 0U);
+  EXPECT_EQ(l.counters().frozen_rewards, 500U);
+  EXPECT_DOUBLE_EQ(l.q(s, 0), 0.0);
+  l.set_frozen(false);
+  l.learn_action(s, 0, 100.0, s);
+  EXPECT_EQ(l.counters().updates, 1U);
+}
+
+TEST(BadInput, CountedAndIgnored) {
+  static QLearning l;
+  l.learn_action(0, 0, std::nan(""), 1);
+  l.learn_action(0, 0, INFINITY, 1);
+  EXPECT_EQ(l.counters().bad_rewards, 2U);
+  l.learn_action(72, 0, 1.0, 1);
+  l.learn_action(0, 0, 1.0, 500);
+  EXPECT_EQ(l.counters().bad_states, 2U);
+  l.learn_action(0, 3, 1.0, 1);
+  l.reward(kNavStateSpace.decode(0), 9, 1.0, kNavStateSpace.decode(0));
+  EXPECT_EQ(l.counters().bad_units, 2U);
+  EXPECT_EQ(l.counters().updates, 0U);
+  // A state with an out-of-range feature is learnt under its fallback, counted.
+  NamedUnit reactive("reactive");
+  cas::SelectorState bad = kNavStateSpace.decode(0);
+  bad.features[3] = 9;
+  const cas::UnitChoice ch = l.select(bad, cas::ActionKind::kGoTo, {&reactive, nullptr, nullptr, nullptr},
+                                      {true, false, false, false});
+  EXPECT_EQ(ch.unit, 0U);
+  EXPECT_EQ(l.counters().bad_states, 3U);
+}
+
+TEST(Prior, IntuitiveRuleIsTheDefaultTable) {
+  static QLearning l;
+  for (std::size_t i = 0; i < kNavStates; ++i) {
+    const cas::SelectorState s = kNavStateSpace.decode(i);
+    NavAction want = NavAction::kReactive;
+    if (s.features[cas::kFeatureCriticalObstacle] != 0) {
+      want = NavAction::kHuman;
+    } else if (s.features[cas::kFeatureObstacle] == 0 && s.features[cas::kFeatureLocalMinimum] == 0) {
+      want = NavAction::kDeliberative;
+    }
+    EXPECT_EQ(l.best_action(i), static_cast<std::uint8_t>(want)) << i;
+  }
+  LearnerConfig zeros = nav_learner_config();
+  zeros.prior = nullptr;
+  static QLearning z(zeros);
+  for (std::size_t i = 0; i < kNavStates; ++i) EXPECT_DOUBLE_EQ(z.q(i, 1), 0.0);
+}
+
+TEST(Determinism, SameSeedSameChoices) {
+  static QLearning a;
+  static QLearning b;
+  const std::array<bool, kMaxActions> all{true, true, true, false};
+  for (int k = 0; k < 1000; ++k) {
+    const std::size_t s = static_cast<std::size_t>(k) % kNavStates;
+    const std::uint8_t ca = a.choose_action(s, all);
+    ASSERT_EQ(ca, b.choose_action(s, all));
+    a.learn_action(s, ca, static_cast<double>(k % 7), (s + 1) % kNavStates);
+    b.learn_action(s, ca, static_cast<double>(k % 7), (s + 1) % kNavStates);
+  }
+}
+
+}  // namespace
+}  // namespace marca::agents::learning::test

@@ -1,0 +1,146 @@
+// The Navigational reward's properties: effort order, energy, progress,
+// safety, and robustness to bad numbers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "marca/agents/learning/nav_reward.hpp"
+
+namespace marca::agents::learning {
+namespace {
+
+NavRewardInputs base() {
+  NavRewardInputs in;
+  in.robot_energy = 1;
+  in.human_energy = 1;
+  in.progress_m = 0.25;
+  in.dt_s = 0.5;
+  in.min_clearance_m = 2.0;
+  return in;
+}
+
+TEST(NavReward, HumanCostsMostReactiveLeast) {
+  // Over a grid of the other inputs, the order holds everywhere.
+  for (std::uint8_t re = 0; re <= 2; ++re) {
+    for (std::uint8_t he = 0; he <= 2; ++he) {
+      for (double progress : {-0.5, 0.0, 0.3, 1.0}) {
+        for (double clearance : {0.05, 0.5, 5.0}) {
+          NavRewardInputs in = base();
+          in.robot_energy = re;
+          in.human_energy = he;
+          in.progress_m = progress;
+          in.min_clearance_m = clearance;
+          in.action = NavAction::kHuman;
+          const double h = nav_reward(in);
+          in.action = NavAction::kDeliberative;
+          const double d = nav_reward(in);
+          in.action = NavAction::kReactive;
+          const double r = nav_reward(in);
+          EXPECT_LT(h, d);
+          EXPECT_LT(d, r);
+        }
+      }
+    }
+  }
+  EXPECT_GT(nav_effort_per_s(NavAction::kHuman), nav_effort_per_s(NavAction::kDeliberative));
+  EXPECT_GT(nav_effort_per_s(NavAction::kDeliberative), nav_effort_per_s(NavAction::kReactive));
+}
+
+TEST(NavReward, HigherEnergyPaysMore) {
+  for (NavAction a : {NavAction::kHuman, NavAction::kDeliberative, NavAction::kReactive}) {
+    NavRewardInputs in = base();
+    in.action = a;
+    for (std::uint8_t l = 0; l < 2; ++l) {
+      in.robot_energy = l;
+      in.human_energy = 1;
+      const double lo = nav_reward(in);
+      in.robot_energy = static_cast<std::uint8_t>(l + 1);
+      EXPECT_GT(nav_reward(in), lo);
+      in.robot_energy = 1;
+      in.human_energy = l;
+      const double hlo = nav_reward(in);
+      in.human_energy = static_cast<std::uint8_t>(l + 1);
+      EXPECT_GT(nav_reward(in), hlo);
+    }
+  }
+}
+
+TEST(NavReward, ProgressAndArrivalPay) {
+  NavRewardInputs in = base();
+  in.progress_m = 0.0;
+  const double still = nav_reward(in);
+  in.progress_m = 0.4;
+  EXPECT_GT(nav_reward(in), still);
+  in.progress_m = -0.4;
+  EXPECT_LT(nav_reward(in), still);
+  in.progress_m = 0.0;
+  in.arrived = true;
+  EXPECT_NEAR(nav_reward(in) - still, kRewardArrival, 1e-12);
+}
+
+TEST(NavReward, CollisionIsStronglyNegative) {
+  // Worse than any collision-free period at its best, by far.
+  NavRewardInputs best = base();
+  best.action = NavAction::kReactive;
+  best.robot_energy = 2;
+  best.human_energy = 2;
+  best.dt_s = kMaxRewardDtS;
+  best.progress_m = 100.0;  // capped
+  best.arrived = true;
+  NavRewardInputs crash = best;
+  crash.collision = true;
+  EXPECT_LT(nav_reward(crash), -kPenaltyCollision / 2.0);
+  EXPECT_GT(nav_reward(best) - nav_reward(crash), kPenaltyCollision - 1e-9);
+  // A reflex stop and a near miss cost too, and less than a collision.
+  NavRewardInputs in = base();
+  const double clean = nav_reward(in);
+  in.sentry_stop = true;
+  EXPECT_NEAR(nav_reward(in), clean - kPenaltySentryStop, 1e-12);
+  in = base();
+  in.min_clearance_m = 0.1;
+  const double near = nav_reward(in);
+  EXPECT_LT(near, clean);
+  in.min_clearance_m = 0.0;
+  EXPECT_LT(nav_reward(in), near);
+  EXPECT_GT(nav_reward(in), clean - kPenaltyCollision);
+}
+
+TEST(NavReward, ScalesWithThePeriodNotTheCallCount) {
+  // Two 0.5 s periods pay what one 1 s period pays.
+  NavRewardInputs half = base();
+  half.dt_s = 0.5;
+  half.progress_m = 0.2;
+  NavRewardInputs full = half;
+  full.dt_s = 1.0;
+  full.progress_m = 0.4;
+  EXPECT_NEAR(2.0 * nav_reward(half), nav_reward(full), 1e-12);
+}
+
+TEST(NavReward, BadNumbersAreBounded) {
+  NavRewardInputs in = base();
+  in.dt_s = std::nan("");
+  in.progress_m = INFINITY;
+  in.min_clearance_m = std::nan("");
+  in.robot_energy = 200;
+  in.human_energy = 7;
+  const NavRewardTerms t = nav_reward_terms(in);
+  EXPECT_TRUE(std::isfinite(t.total()));
+  EXPECT_DOUBLE_EQ(t.energy, 0.0);  // dt 0
+  EXPECT_DOUBLE_EQ(t.progress, 0.0);
+  EXPECT_DOUBLE_EQ(t.safety, 0.0);
+  in = base();
+  in.dt_s = 1e9;
+  in.progress_m = 1e9;
+  const NavRewardTerms big = nav_reward_terms(in);
+  EXPECT_LE(big.energy, kRewardEnergyPerLevelPerS * 4.0 * kMaxRewardDtS + 1e-9);
+  EXPECT_LE(big.progress, kRewardPerProgressM * kMaxProgressSpeedMps * kMaxRewardDtS + 1e-9);
+  // An out-of-range energy level reads as low.
+  in = base();
+  in.robot_energy = 9;
+  NavRewardInputs low = base();
+  low.robot_energy = 0;
+  EXPECT_DOUBLE_EQ(nav_reward(in), nav_reward(low));
+}
+
+}  // namespace
+}  // namespace marca::agents::learning
