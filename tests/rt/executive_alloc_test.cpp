@@ -5,12 +5,12 @@
 // the malloc family are replaced in this executable only, with counters.
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
-#include <new>
 
 #include "marca/acl/agent_directory.hpp"
 #include "marca/acl/message.hpp"
@@ -24,119 +24,6 @@
 
 namespace {
 
-std::atomic<std::uint64_t> g_news{0};
-std::atomic<std::uint64_t> g_deletes{0};
-std::atomic<std::uint64_t> g_mallocs{0};
-std::atomic<std::uint64_t> g_frees{0};
-
-void* counted_new(std::size_t size) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc{};
-}
-void* counted_new_aligned(std::size_t size, std::align_val_t align) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(align);
-  void* p = nullptr;
-  if (posix_memalign(&p, a < sizeof(void*) ? sizeof(void*) : a, size == 0 ? 1 : size) == 0) return p;
-  throw std::bad_alloc{};
-}
-void counted_delete(void* p) noexcept {
-  if (p == nullptr) return;
-  g_deletes.fetch_add(1, std::memory_order_relaxed);
-  std::free(p);
-}
-
-}  // namespace
-
-// ---- operator new / delete: plain, array, nothrow, aligned, sized ----
-void* operator new(std::size_t n) { return counted_new(n); }
-void* operator new[](std::size_t n) { return counted_new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t n, std::align_val_t a) { return counted_new_aligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_new_aligned(n, a); }
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new_aligned(n, a);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  try {
-    return counted_new_aligned(n, a);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { counted_delete(p); }
-void operator delete[](void* p) noexcept { counted_delete(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_delete(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { counted_delete(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_delete(p); }
-void operator delete(void* p, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { counted_delete(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_delete(p); }
-
-// ---- the malloc family (glibc), unless a sanitizer owns it ----
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define MARCA_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* __libc_memalign(std::size_t, std::size_t);
-
-void* malloc(std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t count, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, n);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-void free(void* p) noexcept {
-  if (p != nullptr) g_frees.fetch_add(1, std::memory_order_relaxed);
-  __libc_free(p);
-}
-void* aligned_alloc(std::size_t align, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(align, n);
-}
-int posix_memalign(void** out, std::size_t align, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  void* p = __libc_memalign(align, n);
-  if (p == nullptr) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-#endif
-
-namespace {
-
 using marca::acl::AclMessage;
 using marca::acl::AgentId;
 using marca::acl::Performative;
@@ -144,12 +31,8 @@ using marca::acl::TermStatus;
 using marca::acl::TermWriter;
 using namespace marca::rt;
 
-struct Counts {
-  std::uint64_t news, deletes, mallocs, frees;
-};
-Counts snapshot() {
-  return {g_news.load(), g_deletes.load(), g_mallocs.load(), g_frees.load()};
-}
+using alloc_count::Counts;
+using alloc_count::snapshot;
 
 using Inbox = Ring<AclMessage, 16>;
 
@@ -293,7 +176,7 @@ TEST(ExecutiveAlloc, ThousandsOfCyclesWithMessagesAllocateNothing) {
 
   EXPECT_EQ(after.news - before.news, 0u) << "operator new during the cycles";
   EXPECT_EQ(after.deletes - before.deletes, 0u) << "operator delete during the cycles";
-  EXPECT_EQ(after.mallocs - before.mallocs, 0u) << "malloc family during the cycles";
+  EXPECT_EQ(after.allocs - before.allocs, 0u) << "malloc family during the cycles";
   EXPECT_EQ(after.frees - before.frees, 0u) << "free during the cycles";
 
   // The cycles did real work: messages flowed both ways, supervision and the
@@ -319,8 +202,8 @@ TEST(ExecutiveAlloc, ThousandsOfCyclesWithMessagesAllocateNothing) {
   const Counts probe_after = snapshot();
   EXPECT_FALSE(report.empty());
   EXPECT_GT(probe_after.news - probe_before.news, 0u);
-#ifdef MARCA_COUNT_MALLOC
-  EXPECT_GT(probe_after.mallocs - probe_before.mallocs, 0u);
+#ifdef ALLOC_COUNT_MALLOC
+  EXPECT_GT(probe_after.allocs - probe_before.allocs, 0u);
   // volatile: the compiler may otherwise elide a malloc/free pair entirely.
   void* volatile p = std::malloc(16);
   std::free(p);
@@ -347,7 +230,7 @@ TEST(ExecutiveAlloc, DemoAgentsOverTheAclBusAllocateNothing) {
   const Counts after = snapshot();
   EXPECT_EQ(after.news - before.news, 0u);
   EXPECT_EQ(after.deletes - before.deletes, 0u);
-  EXPECT_EQ(after.mallocs - before.mallocs, 0u);
+  EXPECT_EQ(after.allocs - before.allocs, 0u);
   EXPECT_EQ(after.frees - before.frees, 0u);
 
   EXPECT_EQ(ran, 6000u);

@@ -2,23 +2,12 @@
 // step through thousands of cycles: whole plans, alerts, clears and resumes.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
+#include <cstdint>
+#include <memory>
 
 #include "sequencer_fixture.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace marca::agents::flowtest {
 namespace {
@@ -26,7 +15,7 @@ namespace {
 TEST(PlanSequencerAlloc, ThousandsOfCyclesOfPlansAlertsAndResumesAllocateNothing) {
   auto rig = std::make_unique<SeqRig>();
   rig->run(5);  // first steps may warm up gtest internals; not counted
-  const long before = g_allocs.load();
+  const std::uint64_t allocs_before = alloc_count::allocs();
   int done = 0;
   for (int k = 0; k < 200; ++k) {
     if (rig->planner->desire(rig->plan.root()) == cas::kNoTerm) break;
@@ -43,8 +32,7 @@ TEST(PlanSequencerAlloc, ThousandsOfCyclesOfPlansAlertsAndResumesAllocateNothing
     }
     done = rig->planner->achieved;
   }
-  const long after = g_allocs.load();
-  EXPECT_EQ(after - before, 0);
+  EXPECT_EQ(alloc_count::allocs() - allocs_before, 0u);
   EXPECT_EQ(done, 200);
   EXPECT_GE(rig->manip->counters().skill_done, 200U);
   EXPECT_GE(rig->seq->counters().steps, 4000U);

@@ -3,23 +3,11 @@
 // Manipulation Agent, including failures that replan.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
+#include <cstdint>
 
 #include "flow_fixture.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace marca::agents::flowtest {
 namespace {
@@ -28,7 +16,7 @@ class PlannerAlloc : public Flow {};
 
 TEST_F(PlannerAlloc, HundredsOfTasksWithReplansAllocateNothing) {
   run(2);
-  const long before = g_allocs.load();
+  const std::uint64_t allocs_before = alloc_count::allocs();
   int tasks = 0;
   for (int k = 0; k < 100; ++k) {
     // Every fourth task the first drive fails once: a replan.
@@ -39,8 +27,7 @@ TEST_F(PlannerAlloc, HundredsOfTasksWithReplansAllocateNothing) {
     run(90);
     tasks = agenda->achieved;
   }
-  const long after = g_allocs.load();
-  EXPECT_EQ(after - before, 0);
+  EXPECT_EQ(alloc_count::allocs() - allocs_before, 0u);
   EXPECT_EQ(tasks, 100);
   EXPECT_EQ(planner->planner_counters().replans, 25U);
   EXPECT_GE(planner->grid().counters().searches, 200U);

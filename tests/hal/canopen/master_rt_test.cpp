@@ -3,70 +3,38 @@
 // always accounted for, and never disturbs enabled drives unless it imitates them.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
+#include <cstdint>
+#include <memory>
 #include <random>
 
 #include "fake_bus.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-// Out of line so that g++ does not pair an inlined malloc with a visible delete
-// and warn (-Wmismatched-new-delete).
-[[gnu::noinline]] void* counted_alloc(std::size_t n, std::size_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  void* p = nullptr;
-  const std::size_t a = align < sizeof(void*) ? sizeof(void*) : align;
-  if (posix_memalign(&p, a, n == 0 ? 1 : n) != 0) throw std::bad_alloc();
-  return p;
-}
-[[gnu::noinline]] void counted_free(void* p) noexcept { std::free(p); }
-}  // namespace
-
-// Counts allocations only inside the windows the test opens around master calls.
-void* operator new(std::size_t n) { return counted_alloc(n, 0); }
-void* operator new[](std::size_t n) { return counted_alloc(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
 
 using namespace canopen_test;
 
 namespace {
 
-// The Bus of fake_bus.hpp, with the counting window around the master's calls only.
-void counted_step(Bus& bus) {
+// The Bus of fake_bus.hpp, counting only what the master's calls allocate (the
+// fakes are test code and allocate freely); adds that to `allocs`.
+void counted_step(Bus& bus, std::uint64_t& allocs) {
   bus.now_ns += bus.step_ns;
   std::array<CanFrame, co::kMaxFramesPerTick> buf{};
   co::FrameOutput out(buf);
-  g_counting = true;
+  std::uint64_t a0 = alloc_count::allocs();
   (void)bus.master.tick(bus.now_ns, out);
-  g_counting = false;
+  allocs += alloc_count::allocs() - a0;
   std::vector<CanFrame> replies;
   for (const CanFrame& f : out.frames()) {
     for (FakeNode* n : bus.nodes()) n->on_frame(f, bus.now_ns, replies);
   }
   for (FakeNode* n : bus.nodes()) n->on_time(bus.now_ns, replies);
   co::Event e{};
-  g_counting = true;
+  a0 = alloc_count::allocs();
   for (const CanFrame& f : replies) bus.master.on_frame(f, bus.now_ns);
   while (bus.master.poll_event(e)) {
   }
-  g_counting = false;
+  allocs += alloc_count::allocs() - a0;
 }
 
 }  // namespace
@@ -74,34 +42,37 @@ void counted_step(Bus& bus) {
 TEST(CanopenMasterRt, NoHeapAllocationFromConfigureToQuickStop) {
   auto bus = std::make_unique<Bus>();
   // The counter itself works (the store through volatile keeps the new from being elided).
-  g_allocations = 0;
-  g_counting = true;
+  std::uint64_t a0 = alloc_count::allocs();
   int* volatile probe = new int(1);
-  g_counting = false;
+  const std::uint64_t probe_allocs = alloc_count::allocs() - a0;
   delete probe;
-  ASSERT_EQ(g_allocations.load(), 1);
-  g_allocations = 0;
-  g_counting = true;
-  ASSERT_EQ(bus->master.configure(bus->now_ns), co::Result::kOk);
-  g_counting = false;
+  ASSERT_EQ(probe_allocs, 1u);
+  std::uint64_t allocs = 0;
+  a0 = alloc_count::allocs();
+  const co::Result configured = bus->master.configure(bus->now_ns);
+  allocs += alloc_count::allocs() - a0;
+  ASSERT_EQ(configured, co::Result::kOk);
   for (int i = 0; i < 100 && bus->master.phase() == co::MasterPhase::kConfiguring; ++i) {
-    counted_step(*bus);
+    counted_step(*bus, allocs);
   }
   ASSERT_EQ(bus->master.phase(), co::MasterPhase::kConfigured);
-  g_counting = true;
-  ASSERT_EQ(bus->master.start(bus->now_ns), co::Result::kOk);
-  g_counting = false;
-  for (int i = 0; i < 5; ++i) counted_step(*bus);
-  g_counting = true;
-  ASSERT_EQ(bus->master.enable_drives(bus->now_ns), co::Result::kOk);
-  ASSERT_EQ(bus->master.set_velocity(0, 1.0), co::Result::kOk);
-  g_counting = false;
-  for (int i = 0; i < 100; ++i) counted_step(*bus);
+  a0 = alloc_count::allocs();
+  const co::Result started = bus->master.start(bus->now_ns);
+  allocs += alloc_count::allocs() - a0;
+  ASSERT_EQ(started, co::Result::kOk);
+  for (int i = 0; i < 5; ++i) counted_step(*bus, allocs);
+  a0 = alloc_count::allocs();
+  const co::Result enabled = bus->master.enable_drives(bus->now_ns);
+  const co::Result commanded = bus->master.set_velocity(0, 1.0);
+  allocs += alloc_count::allocs() - a0;
+  ASSERT_EQ(enabled, co::Result::kOk);
+  ASSERT_EQ(commanded, co::Result::kOk);
+  for (int i = 0; i < 100; ++i) counted_step(*bus, allocs);
   EXPECT_EQ(bus->master.drive(0).state, PowerState::kOperationEnabled);
   bus->drive2.mute = true;  // trust loss path, reasons formatted, events posted
-  for (int i = 0; i < 50; ++i) counted_step(*bus);
+  for (int i = 0; i < 50; ++i) counted_step(*bus, allocs);
   EXPECT_FALSE(bus->master.trust_drives());
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(allocs, 0u);
 }
 
 TEST(CanopenMasterRt, RandomFramesAreAccountedForAndHarmless) {

@@ -1,33 +1,16 @@
 // The controller-side decoders run on the real-time path: after construction
-// they must not allocate. Counts every operator new in this test binary.
+// they must not allocate. Every heap allocation in this test binary is counted.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "marca/hal/devices/bms.hpp"
 #include "marca/hal/devices/joystick.hpp"
 #include "marca/hal/devices/laser.hpp"
-
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-void* counted_new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void counted_delete(void* p) noexcept { std::free(p); }
-}  // namespace
-
-// Its own executable (devices_alloc_test): these replace the global operators.
-void* operator new(std::size_t n) { return counted_new(n); }
-void* operator new[](std::size_t n) { return counted_new(n); }
-void operator delete(void* p) noexcept { counted_delete(p); }
-void operator delete[](void* p) noexcept { counted_delete(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_delete(p); }
 
 namespace md = marca::hal::devices;
 using marca::hal::CanFrame;
@@ -54,7 +37,7 @@ TEST(DevicesRealTime, DecodersDoNotAllocate) {
   marca::hal::JoystickState js{};
   marca::hal::BatteryStatus bs{};
 
-  const std::size_t before = g_allocations.load();
+  const std::uint64_t allocs_before = alloc_count::allocs();
   int complete = 0;
   for (const auto& scan : scans) {
     for (const CanFrame& f : scan) {
@@ -65,7 +48,7 @@ TEST(DevicesRealTime, DecodersDoNotAllocate) {
   for (const CanFrame& f : bms) (void)bdec.decode(f, bs);
   (void)jdec.decode(joy.back(), js);  // stuck counter: reject path
   laser->expire(1'000'000'000, 1);
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(alloc_count::allocs() - allocs_before, 0u);
   EXPECT_EQ(complete, 3);
   EXPECT_EQ(jdec.accepted(), 50u);
 }

@@ -13,10 +13,8 @@ if(TARGET marca_canhal)
     LIBS marca::sim_devices marca::canhal marca::can marca::rt)
 endif()
 
-# Own executable: it replaces global operator new/delete.
+# Own executable: it replaces global operator new/delete and malloc
+# (tests/support/alloc_counter.hpp).
 marca_add_gtest(sim_devices_alloc_test
   SOURCES alloc_test.cpp
   LIBS marca::sim_devices marca::sim_human marca::canopen)
-# The replaced operator delete frees what the replaced operator new mallocs;
-# GCC cannot see that pairing once it inlines them and warns.
-target_compile_options(sim_devices_alloc_test PRIVATE -Wno-mismatched-new-delete)

@@ -1,42 +1,24 @@
 // After construction the emulators never touch the heap: a whole bring-up
 // with the real master, a minute of running, every device fault and the
 // person's prompt handling run with the global allocator counted.
-// Its own executable: it replaces global operator new/delete.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
+
+#include <cstdint>
+#include <vector>
 
 #include "marca/hal/hmi/hmi.hpp"
 #include "marca/sim/human/person.hpp"
 #include "rig.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::size_t> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
 namespace simdev_test {
 namespace {
 
 TEST(EmulatorAllocations, TheCounterSeesAnAllocation) {
-  g_allocs = 0;
-  g_counting = true;
-  auto* v = new std::vector<int>(10);
-  g_counting = false;
-  EXPECT_GE(g_allocs.load(), 1u);
+  const std::uint64_t allocs_before = alloc_count::allocs();
+  auto* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
+  EXPECT_GE(alloc_count::allocs() - allocs_before, 1u);
   delete v;
 }
 
@@ -84,18 +66,16 @@ TEST(EmulatorAllocations, DeviceStepsNeverAllocate) {
   prompt(marca::hal::hmi::PromptKind::kPickRoute, 3);
 
   const std::size_t before = rig.log().size();
-  g_allocs = 0;
-  g_counting = true;
+  std::uint64_t allocs = 0;
   for (int i = 0; i < 8000; ++i) {
     const std::int64_t now = rig.now() + kMs;
+    const std::uint64_t allocs_before = alloc_count::allocs();
     person.step(now);
     rig.devices().step(now);  // the device side and the person, counted
-    g_counting = false;
+    allocs += alloc_count::allocs() - allocs_before;
     rig.step_ms();  // advances the clock, master and bus (steps the devices again: harmless)
-    g_counting = true;
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocs.load(), 0u);
+  EXPECT_EQ(allocs, 0u);
   EXPECT_GT(rig.log().size(), before + 1000);
   EXPECT_EQ(rig.devices().faults_applied(), 3u);
   EXPECT_EQ(person.counters().commands_sent, 2u);
