@@ -2,6 +2,9 @@
 // voluntary caps, inhibition and its log.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "marca/agents/sentry/sentry.hpp"
 #include "scan_helpers.hpp"
 
@@ -121,7 +124,14 @@ TEST_P(SentryStop, StopsInTheSameCycleInsideTheStoppingDistanceOnly) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Speeds, SentryStop, ::testing::Values(0.2, 0.5, 0.8, 1.2, 1.5));
+// Named by speed (".../v1_20_mps"), so a failing case in ctest says which one.
+INSTANTIATE_TEST_SUITE_P(Speeds, SentryStop, ::testing::Values(0.2, 0.5, 0.8, 1.2, 1.5),
+                         [](const ::testing::TestParamInfo<double>& i) {
+                           const long cmps = std::lround(i.param * 100.0);
+                           std::string tail = std::to_string(cmps % 100);
+                           if (tail.size() < 2) tail.insert(0, "0");
+                           return "v" + std::to_string(cmps / 100) + "_" + tail + "_mps";
+                         });
 
 TEST(Sentry, CollisionWhenAReturnIsAtTheFootprint) {
   Sentry sentry;
