@@ -2,6 +2,11 @@
 // object dictionary, CiA 402 state machine, TPDOs on SYNC), plain devices that
 // only boot and send heartbeats, and a lockstep bus driven by a fake clock.
 // Test code: allocation and std::map are fine here.
+// Not sim/devices' DriveEmulator: hal/ tests do not link sim/ (dependencies point
+// sim -> hal, and hal/canopen tests build without MARCA_WITH_SIM), and this fake
+// misbehaves on purpose where a faithful emulator does not (wrong SDO toggle,
+// aborts per object, frozen state machine, wrong mode read-back, no TPDO1). The
+// master against the emulator is tested in tests/sim/devices/drive_test.cpp.
 #pragma once
 
 #include <cstdint>
