@@ -146,7 +146,35 @@ Copy inspect(const std::string& file, Algorithm algorithm, std::size_t states, s
                " bytes: " + errno_text(read_errno);
     return c;
   }
-  const std::uint8_t* p = c.bytes.data();
+  const FileCheck chk = check_learner_file(c.bytes, algorithm, states, actions, tables);
+  c.valid = chk.valid;
+  c.seq = chk.seq;
+  c.reason = chk.reason;
+  return c;
+}
+
+std::string directory_of(const std::string& file) {
+  const std::size_t slash = file.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return file.substr(0, slash);
+}
+
+std::string describe(const Copy& c) { return c.file + ": " + (c.valid ? "seq " + std::to_string(c.seq) : c.reason); }
+
+}  // namespace
+
+std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc) noexcept {
+  crc = ~crc;
+  for (std::size_t k = 0; k < n; ++k) crc = kCrcTable[(crc ^ data[k]) & 0xFFU] ^ (crc >> 8);
+  return ~crc;
+}
+
+FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algorithm, std::size_t states,
+                             std::size_t actions, std::size_t tables) {
+  FileCheck c;
+  const std::size_t size = bytes.size();
+  const std::uint8_t* p = bytes.data();
   if (size < kFileHeaderBytes + 4U) {
     c.reason = "truncated: " + std::to_string(size) + " bytes, the header alone needs " +
                std::to_string(kFileHeaderBytes + 4U);
@@ -211,23 +239,6 @@ Copy inspect(const std::string& file, Algorithm algorithm, std::size_t states, s
   c.seq = get_u64(p + 32);
   c.valid = true;
   return c;
-}
-
-std::string directory_of(const std::string& file) {
-  const std::size_t slash = file.rfind('/');
-  if (slash == std::string::npos) return ".";
-  if (slash == 0) return "/";
-  return file.substr(0, slash);
-}
-
-std::string describe(const Copy& c) { return c.file + ": " + (c.valid ? "seq " + std::to_string(c.seq) : c.reason); }
-
-}  // namespace
-
-std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc) noexcept {
-  crc = ~crc;
-  for (std::size_t k = 0; k < n; ++k) crc = kCrcTable[(crc ^ data[k]) & 0xFFU] ^ (crc >> 8);
-  return ~crc;
 }
 
 PersistResult TabularLearner::save(std::string_view path) {
