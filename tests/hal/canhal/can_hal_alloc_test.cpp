@@ -1,6 +1,8 @@
 // Zero allocation after start: CanHal read/write under the Controller, on a
 // VirtualBus with the fake devices, for thousands of cycles of driving, laser
-// scans, a device fault and a recovery. Global allocation is counted.
+// scans, a device fault and a recovery; and CanHal alone carrying the human
+// channel (prompts out, replies and commands in, deferral, rejects, a full
+// backlog, quick stop). Global allocation is counted.
 #include "alloc_counter.hpp"
 
 #include <gtest/gtest.h>
@@ -17,6 +19,7 @@ using marca::controller::ControllerConfig;
 using marca::controller::GoToPoint;
 using marca::hal::canhal::CanHal;
 using marca::hal::canhal::DeviceLayout;
+namespace hmi = marca::hal::hmi;
 
 TEST(CanHalAlloc, ControllerOverCanHalAllocatesNothingAfterStart) {
   const DeviceLayout layout = DeviceLayout::wheelchair();
@@ -63,6 +66,80 @@ TEST(CanHalAlloc, ControllerOverCanHalAllocatesNothingAfterStart) {
   EXPECT_GT(controller.odometry().distance_m(), 0.5);
   EXPECT_GT(bench.left.rpdo_count, 4000u);
   EXPECT_TRUE(controller.snapshot().drives_trusted);
+}
+
+TEST(CanHalAlloc, HumanChannelAllocatesNothingAfterStart) {
+  const DeviceLayout layout = DeviceLayout::wheelchair();
+  static Bench bench(layout);
+  static CanHal hal(bench.port(), bench.clock, layout);
+  static marca::hal::SensorSnapshot snap{};
+  static marca::hal::ActuatorCommand cmd{};
+  ASSERT_TRUE(hal.init().ok);
+  ASSERT_TRUE(hal.configure().ok);
+  ASSERT_TRUE(hal.activate().ok);
+  FakeJoystick& module = bench.joystick;
+  cmd.enable = true;
+
+  const std::uint64_t a0 = alloc_count::allocs();
+  const std::uint64_t f0 = alloc_count::frees();
+  std::uint16_t prompt_seq = 0;
+  std::uint64_t replies_seen = 0;
+  std::uint64_t commands_seen = 0;
+  for (int i = 0; i < 4000; ++i) {
+    cmd.human = {};
+    const bool frozen = i >= 3000 && i < 3040;  // the wire stops: the backlog fills with prompts
+    if (i % 7 == 0 || frozen) {
+      for (int k = 0; k < 3; ++k) {
+        ++prompt_seq;
+        (void)cmd.human.push({prompt_seq, hmi::PromptKind::kInfo, prompt_seq, 10});
+      }
+    }
+    if (i % 50 == 0) (void)cmd.human.push({1, hmi::PromptKind::kPickRoute, 99, 0});  // refused
+    if (i % 5 == 0) (void)module.reply(prompt_seq, hmi::ReplyKind::kAck);
+    if (i % 40 == 0) (void)module.command(hmi::UserCommandKind::kStop);
+    if (i % 300 == 0) {
+      // A burst beyond kHumanPerCycle: deferred to the next cycles.
+      for (int k = 0; k < 9; ++k) (void)module.reply(prompt_seq, hmi::ReplyKind::kDone);
+    }
+    if (i % 250 == 0) {
+      CanFrame bad{};
+      (void)hmi::encode(hmi::Reply{1, hmi::ReplyKind::kAck, 0}, bad);
+      bad.len = 2;
+      module.send(bad);  // rejected, with a reason text formatted on the RT path
+    }
+    if (i % 1000 == 600) {
+      // A babbling module overflows the human queue.
+      for (int k = 0; k < 60; ++k) (void)module.reply(prompt_seq, hmi::ReplyKind::kAck);
+    }
+    cmd.quick_stop = i >= 2000 && i < 2200;  // prompts keep going while stopped
+    const std::int64_t now = bench.clock.now_ns();
+    (void)hal.read(now, snap);
+    replies_seen += snap.human.reply_count;
+    commands_seen += snap.human.command_count;
+    (void)hal.write(now, cmd);
+    if (frozen) {
+      bench.frozen = true;
+      bench.clock.advance_by(10 * kMs);
+    } else {
+      bench.frozen = false;
+      (void)bench.clock.sleep_until(now + 10 * kMs);
+    }
+  }
+  const std::uint64_t allocs = alloc_count::allocs() - a0;
+  const std::uint64_t frees = alloc_count::frees() - f0;
+  EXPECT_EQ(allocs, 0u);
+  EXPECT_EQ(frees, 0u);
+  // It really carried the traffic, including every unhappy path.
+  const auto& c = hal.counters();
+  EXPECT_GT(replies_seen, 700u);
+  EXPECT_GT(commands_seen, 90u);
+  EXPECT_GT(c.prompts_sent, 1500u);
+  EXPECT_GT(c.prompts_refused, 50u);
+  EXPECT_GT(c.prompts_dropped, 0u);
+  EXPECT_GT(c.human_deferred, 0u);
+  EXPECT_GT(c.human_dropped, 0u);
+  EXPECT_GT(c.human_rejected, 10u);
+  EXPECT_GT(module.prompts_seen, 1500u);
 }
 
 }  // namespace
