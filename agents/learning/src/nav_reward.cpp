@@ -42,4 +42,36 @@ NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
 
 double nav_reward(const NavRewardInputs& in) noexcept { return nav_reward_terms(in).total(); }
 
+void NavRewardAccumulator::add_cycle(double dt_s, double progress_m, double min_clearance_m, bool collision,
+                                     bool sentry_stop) noexcept {
+  // Safety facts count even from a cycle whose timing is broken.
+  collision_ = collision_ || collision;
+  sentry_stop_ = sentry_stop_ || sentry_stop;
+  if (!std::isnan(min_clearance_m) && min_clearance_m < min_clearance_m_) min_clearance_m_ = min_clearance_m;
+  if (!std::isfinite(dt_s) || dt_s < 0.0 || !std::isfinite(progress_m)) {
+    ++bad_cycles_;
+    return;
+  }
+  dt_s_ += dt_s;
+  progress_m_ += progress_m;
+}
+
+NavRewardInputs NavRewardAccumulator::take(NavAction action, std::uint8_t robot_energy,
+                                           std::uint8_t human_energy, bool arrived) noexcept {
+  NavRewardInputs in;
+  in.action = action;
+  in.robot_energy = robot_energy;
+  in.human_energy = human_energy;
+  in.progress_m = progress_m_;
+  in.dt_s = dt_s_;
+  in.min_clearance_m = min_clearance_m_;
+  in.collision = collision_;
+  in.arrived = arrived;
+  in.sentry_stop = sentry_stop_;
+  const std::uint32_t bad = bad_cycles_;
+  *this = NavRewardAccumulator{};
+  bad_cycles_ = bad;
+  return in;
+}
+
 }  // namespace marca::agents::learning

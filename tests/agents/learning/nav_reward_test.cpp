@@ -142,5 +142,25 @@ TEST(NavReward, BadNumbersAreBounded) {
   EXPECT_DOUBLE_EQ(nav_reward(in), nav_reward(low));
 }
 
+TEST(NavRewardAccumulator, SumsAPeriodAndStartsTheNext) {
+  NavRewardAccumulator acc;
+  for (int k = 0; k < 10; ++k) acc.add_cycle(0.05, 0.02, 1.0 - 0.05 * k, false, k == 3);
+  acc.add_cycle(std::nan(""), 0.5, 2.0, true, false);  // broken timing, the collision still counts
+  const NavRewardInputs in = acc.take(NavAction::kDeliberative, 2, 1, false);
+  EXPECT_NEAR(in.dt_s, 0.5, 1e-12);
+  EXPECT_NEAR(in.progress_m, 0.2, 1e-12);
+  EXPECT_NEAR(in.min_clearance_m, 0.55, 1e-12);
+  EXPECT_TRUE(in.collision);
+  EXPECT_TRUE(in.sentry_stop);
+  EXPECT_EQ(in.action, NavAction::kDeliberative);
+  EXPECT_EQ(in.robot_energy, 2U);
+  EXPECT_EQ(acc.bad_cycles(), 1U);
+  const NavRewardInputs next = acc.take(NavAction::kReactive, 2, 2, true);
+  EXPECT_DOUBLE_EQ(next.dt_s, 0.0);
+  EXPECT_FALSE(next.collision);
+  EXPECT_TRUE(next.arrived);
+  EXPECT_EQ(acc.bad_cycles(), 1U);
+}
+
 }  // namespace
 }  // namespace marca::agents::learning

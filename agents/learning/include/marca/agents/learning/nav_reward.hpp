@@ -59,4 +59,27 @@ struct NavRewardTerms {
 // The interaction effort rate of an action (per second).
 [[nodiscard]] double nav_effort_per_s(NavAction a) noexcept;
 
+// Collects one reselection period's facts cycle by cycle (the agent's
+// step_reward() then takes them). Real-time safe; a cycle with a non-finite
+// dt or progress is skipped and counted.
+class NavRewardAccumulator {
+ public:
+  void add_cycle(double dt_s, double progress_m, double min_clearance_m, bool collision,
+                 bool sentry_stop) noexcept;
+  // The period's inputs for the unit that drove it and the energies now;
+  // starts the next period.
+  [[nodiscard]] NavRewardInputs take(NavAction action, std::uint8_t robot_energy, std::uint8_t human_energy,
+                                     bool arrived) noexcept;
+  [[nodiscard]] double period_s() const noexcept { return dt_s_; }
+  [[nodiscard]] std::uint32_t bad_cycles() const noexcept { return bad_cycles_; }
+
+ private:
+  double dt_s_{0.0};
+  double progress_m_{0.0};
+  double min_clearance_m_{1e9};
+  bool collision_{false};
+  bool sentry_stop_{false};
+  std::uint32_t bad_cycles_{0};
+};
+
 }  // namespace marca::agents::learning
