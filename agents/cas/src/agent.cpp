@@ -56,7 +56,7 @@ bool CasAgent::believe_capable(AgentId peer, std::string_view head, bool eval) n
 bool CasAgent::believe(TermView proposition) noexcept {
   if (!check_proposition(proposition).ok) return false;
   const TermRef p = skb_.terms().intern(proposition);
-  return p != kNoTerm && bridge_.add(B(id()).holds(p));
+  return p != kNoTerm && bridge_.believe(p);  // a functional p replaces the older value
 }
 
 TermRef CasAgent::desire(TermView action) noexcept {

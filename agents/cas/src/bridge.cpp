@@ -48,7 +48,7 @@ void collect_agents(const Skb& skb, const Pattern& p, std::size_t layer, acl::Ag
 
 void SemanticBridge::note(Performative p, AgentId peer, bool incoming, std::string_view why,
                           std::int64_t now_ms) noexcept {
-  BridgeLogEntry e{now_ms, p, peer, incoming, why};
+  BridgeLogEntry e{now_ms, p, peer, incoming, ReasonText(why)};
   if (log_count_ == kBridgeLog) {
     log_[log_head_] = e;
     log_head_ = (log_head_ + 1) % kBridgeLog;
@@ -72,6 +72,44 @@ bool SemanticBridge::add(const Fact& f) noexcept {
   ++counters_.skb_errors;
   note(Performative::kInform, kNoAgent, false, to_string(r), now_ms_);
   return false;
+}
+
+bool SemanticBridge::believe(TermRef p) noexcept {
+  const Fact belief = B(me()).holds(p);
+  const TermView t = skb_.terms().view(p);
+  if (!t.valid() || skb_.holds(belief) || !is_functional(proposition_kind(t)) ||
+      is_query_pattern(t)) {
+    return add(belief);
+  }
+  // Older values of the same key, told or negated: (pose p1 ...) replaces
+  // every B_me (pose p1 ...) and B_me not (pose p1 ...) except p itself (whose
+  // negation the SKB's belief revision handles).
+  auto stale = [&](const Fact& f) {
+    return f.depth == 1 && f.prefix[0].op == Modality::kBelief && f.prefix[0].agent == me() &&
+           !f.prefix[0].negated && f.pred == Predicate::kHolds && !f.eval && f.term != p &&
+           same_key(skb_.terms().view(f.term), t);
+  };
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < skb_.size(); ++k) n += stale(skb_.at(k)) ? 1U : 0U;
+  // All or nothing: the retractions and the assert (and its revision) each
+  // need an event.
+  if (skb_.event_room() < n + 2U) {
+    ++counters_.skb_errors;
+    note(Performative::kInform, kNoAgent, false, "SKB event queue full", now_ms_);
+    return false;
+  }
+  std::size_t k = 0;
+  // Removal swaps the last fact in: at most size() removals plus size() advances.
+  for (std::size_t guard = 0; guard < 2U * Skb::kCapacity && k < skb_.size(); ++guard) {
+    const Fact f = skb_.at(k);
+    if (!stale(f)) {
+      ++k;
+      continue;
+    }
+    if (!remove(f)) return false;
+    ++counters_.functional_replaced;
+  }
+  return add(belief);
 }
 
 bool SemanticBridge::remove(const Fact& f) noexcept {
@@ -257,6 +295,9 @@ ActResult SemanticBridge::request(AgentId j, TermRef a, std::int64_t now_ms) noe
     return r;
   }
   (void)add(B(me()).B(j).D(me()).done(a));  // sender: +B_i B_j D_i Done(a)
+  // j's answer to an earlier request (refuse or failure: B_i ¬I_j Done(a)) is
+  // superseded; kept, it would block cancelling this one.
+  (void)remove(B(me()).Not().I(j).done(a));
   return r;
 }
 
@@ -413,7 +454,17 @@ void SemanticBridge::receive_inform(const AclMessage& msg, std::int64_t now_ms) 
     not_understood(msg, why, now_ms);
     return;
   }
-  (void)add(with_formula(B(me()), *phi));  // receiver: +B_j φ
+  if (phi->pred == Predicate::kHolds && pre_bridge(proposition_kind(skb_.terms().view(phi->term)))) {
+    ++counters_.pre_bridge_terms;
+    not_understood(msg, "alerts are for the Plan Sequencer's filter", now_ms);
+    return;
+  }
+  // receiver: +B_j φ; a functional proposition replaces the older value.
+  if (phi->pred == Predicate::kHolds && !phi->negated) {
+    (void)believe(phi->term);
+  } else {
+    (void)add(with_formula(B(me()), *phi));
+  }
   const int conv = iai_.find_reply(msg);
   if (conv >= 0) {
     const Conversation c = iai_.at(conv);
@@ -435,6 +486,16 @@ void SemanticBridge::receive_request(const AclMessage& msg, std::int64_t now_ms)
   const OntologyCheck chk = check_action(content);
   if (!chk.ok) {
     not_understood(msg, chk.reason, now_ms);
+    return;
+  }
+  if (pre_bridge(action_kind(content))) {
+    // The Sentry's / Plan Sequencer's filter takes these before its bridge;
+    // reaching a bridge means the wrong agent was asked.
+    ++counters_.pre_bridge_terms;
+    not_understood(msg, action_kind(content) == ActionKind::kInhibit
+                            ? std::string_view{"inhibit is for the Sentry's filter"}
+                            : std::string_view{"resume is for the Plan Sequencer's filter"},
+                   now_ms);
     return;
   }
   TermStatusCode st{};
@@ -466,11 +527,15 @@ void SemanticBridge::receive_request(const AclMessage& msg, std::int64_t now_ms)
     refuse_raw("conversation table full");
     return;
   }
-  if (skb_.size() + 3 > Skb::kCapacity || skb_.event_room() < 3) {
+  if (skb_.size() + 3 > Skb::kCapacity || skb_.event_room() < 4) {
     iai_.close(conv);
-    refuse_raw(skb_.event_room() < 3 ? "SKB event queue full" : "SKB full");
+    refuse_raw(skb_.event_room() < 4 ? "SKB event queue full" : "SKB full");
     return;
   }
+  // A new request opens a new exchange: what j told i about an earlier one
+  // (B_j B_i ¬I_j Done(a), the refuse's sender effect) no longer holds, and
+  // would block the refuse precondition ¬B_j B_i ¬I_j Done(a).
+  (void)remove(B(me()).B(i).Not().I(me()).done(a));
   (void)add(B(me()).D(i).done(a));  // receiver: +B_j D_i Done(a)
   const RequestDecision d = client_.decide(i, skb_.terms().view(a));
   if (d.decision == Decision::kAccept) {
@@ -484,7 +549,7 @@ void SemanticBridge::receive_request(const AclMessage& msg, std::int64_t now_ms)
     }
     return;
   }
-  refuse_reason_[a] = d.reason.empty() ? std::string_view{"rejected"} : d.reason;
+  refuse_reason_[a].assign(d.reason.empty() ? std::string_view{"rejected"} : d.reason);
   (void)add(D(me()).B(i).Not().I(me()).done(a));  // Reject: +D_j B_i ¬I_j Done(a)
 }
 
@@ -532,6 +597,10 @@ void SemanticBridge::receive_refuse(const AclMessage& msg, std::int64_t now_ms) 
     client_.query_failed(a);
     return;
   }
+  // The request is answered: i no longer believes j holds it (j retracts
+  // B_j D_i Done(a) once it refused), so the request precondition
+  // ¬B_i B_j D_i Done(a) allows asking again later.
+  (void)remove(B(me()).B(msg.sender).D(me()).done(a));
   (void)add(B(me()).Not().I(msg.sender).done(a));  // receiver: +B_j ¬I_i Done(a)
   client_.desire_failed(a, msg.sender, why);
 }
@@ -574,6 +643,9 @@ void SemanticBridge::receive_failure(const AclMessage& msg, std::int64_t now_ms,
     (void)remove(D(me()).done_eval(a));
     client_.query_failed(a);
   } else {
+    // The request is over at j (it forgets a): no record of it stays here
+    // either, so a later request of a is allowed.
+    (void)remove(B(me()).B(msg.sender).D(me()).done(a));
     if (!nu) {
       (void)add(B(me()).Not().I(msg.sender).done(a));  // receiver: +B_j ¬I_i Done(a)
       (void)add(B(me()).Not().feasible(a));            // receiver: +B_j ¬Feasible(a)
@@ -589,6 +661,11 @@ void SemanticBridge::receive_cancel(const AclMessage& msg, std::int64_t now_ms) 
   const TermRef a = read_subject(msg, eval, why);
   if (a == kNoTerm || eval) {
     not_understood(msg, eval ? std::string_view{"cancel of a query"} : why, now_ms);
+    return;
+  }
+  if (pre_bridge(action_kind(skb_.terms().view(a)))) {
+    ++counters_.pre_bridge_terms;
+    not_understood(msg, "cancel of a term for the Sentry's or Plan Sequencer's filter", now_ms);
     return;
   }
   const AgentId i = msg.sender;
@@ -619,6 +696,11 @@ void SemanticBridge::receive_query(const AclMessage& msg, std::int64_t now_ms) n
   const OntologyCheck chk = check_proposition(beta);
   if (!chk.ok) {
     not_understood(msg, chk.reason, now_ms);
+    return;
+  }
+  if (pre_bridge(proposition_kind(beta))) {
+    ++counters_.pre_bridge_terms;
+    not_understood(msg, "alerts are for the Plan Sequencer's filter", now_ms);
     return;
   }
   TermStatusCode st{};
@@ -766,10 +848,20 @@ void SemanticBridge::on_asserted(const Fact& f, std::int64_t now_ms) noexcept {
       f.pred == Predicate::kDone && !f.eval) {
     if (!skb_.holds(f)) return;
     const AgentId j = f.prefix[1].agent;
-    if (refuse(j, a, refuse_reason_[a], now_ms).sent()) {
+    const bool sent = refuse(j, a, refuse_reason_[a].view(), now_ms).sent();
+    refuse_reason_[a].clear();
+    if (sent) {
       // The desire to let j know is satisfied, and j's request is answered.
       (void)remove(f);
       (void)remove(B(self).D(j).done(a));
+      // Nothing else to do with a: forget it, including the refuse's own
+      // B_i B_j ¬I_i Done(a), so that a refused action costs no SKB room and
+      // a later request of it is answered afresh.
+      Pattern others = Pattern::of(B(self).D(self).done(a));
+      others.any_agent(1);
+      if (!skb_.holds(I(self).done(a)) && !skb_.holds(D(self).done(a)) && !skb_.any(others)) {
+        (void)skb_.forget(a);
+      }
     }
     return;
   }
@@ -845,8 +937,8 @@ void SemanticBridge::on_retracted(const Fact& f, std::int64_t now_ms) noexcept {
     Pattern p = Pattern::of(B(self).B(self).I(self).done(a));
     p.any_agent_but(1, self);
     collect_agents(skb_, p, 1, waiting);
-    for (AgentId j : waiting) (void)failure(j, a, fail_reason_[a], now_ms);
-    fail_reason_[a] = {};
+    for (AgentId j : waiting) (void)failure(j, a, fail_reason_[a].view(), now_ms);
+    fail_reason_[a].clear();
     for (std::size_t k = 0; k < kConversations; ++k) {
       const Conversation& c = iai_.at(static_cast<int>(k));
       if (c.used && c.role == ConvRole::kResponder && c.subject == a) iai_.close(static_cast<int>(k));
@@ -878,6 +970,8 @@ Translation SemanticBridge::translate(TermRef a, SkillKind kind, SkillParams& ou
     case ActionKind::kStop:
     case ActionKind::kPlan:
     case ActionKind::kExecutePlan: return Translation::kReady;
+    case ActionKind::kInhibit:
+    case ActionKind::kResume:  // filters' business, never a skill unit's
     case ActionKind::kUnknown: return Translation::kInvalid;
   }
   if (kind == SkillKind::kHuman) {

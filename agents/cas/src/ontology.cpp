@@ -23,6 +23,8 @@ ActionKind action_kind(TermView t) noexcept {
   if (h == "stop") return ActionKind::kStop;
   if (h == "plan") return ActionKind::kPlan;
   if (h == "execute-plan") return ActionKind::kExecutePlan;
+  if (h == "inhibit") return ActionKind::kInhibit;
+  if (h == "resume") return ActionKind::kResume;
   return ActionKind::kUnknown;
 }
 
@@ -36,8 +38,52 @@ std::string_view to_string(ActionKind k) noexcept {
     case ActionKind::kStop: return "stop";
     case ActionKind::kPlan: return "plan";
     case ActionKind::kExecutePlan: return "execute-plan";
+    case ActionKind::kInhibit: return "inhibit";
+    case ActionKind::kResume: return "resume";
   }
   return "?";
+}
+
+std::string_view to_string(PropositionKind k) noexcept {
+  switch (k) {
+    case PropositionKind::kUnknown: return "unknown";
+    case PropositionKind::kAt: return "at";
+    case PropositionKind::kPose: return "pose";
+    case PropositionKind::kLabel: return "label";
+    case PropositionKind::kDoorState: return "door-state";
+    case PropositionKind::kEnergy: return "energy";
+    case PropositionKind::kRoute: return "route";
+    case PropositionKind::kParent: return "parent";
+    case PropositionKind::kAlert: return "alert";
+    case PropositionKind::kAlertCleared: return "alert-cleared";
+  }
+  return "?";
+}
+
+bool pre_bridge(ActionKind k) noexcept { return k == ActionKind::kInhibit || k == ActionKind::kResume; }
+
+bool pre_bridge(PropositionKind k) noexcept {
+  return k == PropositionKind::kAlert || k == PropositionKind::kAlertCleared;
+}
+
+bool is_functional(PropositionKind k) noexcept {
+  for (const FunctionalHead& f : kFunctionalHeads) {
+    if (f.kind == k) return true;
+  }
+  return false;
+}
+
+bool same_key(TermView a, TermView b) noexcept {
+  if (!a.is_list() || !b.is_list() || a.size() < 2 || b.size() < 2) return false;
+  if (head_of(a).empty() || head_of(a) != head_of(b)) return false;
+  const TermView ka = a.child(1);
+  const TermView kb = b.child(1);
+  return ka.kind() == kb.kind() && ka.text() == kb.text() && !ka.text().empty();
+}
+
+bool is_query_pattern(TermView t) noexcept {
+  const PropositionKind k = proposition_kind(t);
+  return k != PropositionKind::kUnknown && k != PropositionKind::kRoute && t.size() == 2;
 }
 
 PropositionKind proposition_kind(TermView t) noexcept {
@@ -48,6 +94,9 @@ PropositionKind proposition_kind(TermView t) noexcept {
   if (h == "door-state") return PropositionKind::kDoorState;
   if (h == "energy") return PropositionKind::kEnergy;
   if (h == "route") return PropositionKind::kRoute;
+  if (h == "parent") return PropositionKind::kParent;
+  if (h == "alert") return PropositionKind::kAlert;
+  if (h == "alert-cleared") return PropositionKind::kAlertCleared;
   return PropositionKind::kUnknown;
 }
 
@@ -78,6 +127,35 @@ OntologyCheck names_only(TermView t, std::size_t min, std::string_view why) noex
   return kOk;
 }
 
+// (inhibit <reflex> [:for (dock|approach <name>)] [:max-s <number>]), each
+// keyword at most once; the Sentry's parser (agents/sentry) reads the same.
+OntologyCheck check_inhibit(TermView t) noexcept {
+  const TermView what = t.child(1);
+  if (!what.valid() || what.kind() != TermKind::kSymbol) return fail("inhibit takes a reflex name");
+  bool seen_for = false;
+  bool seen_max = false;
+  // Bounded by the term's length: each pass consumes a keyword and its value.
+  for (TermView k = what.next(); k.valid(); k = k.next()) {
+    const TermView v = k.next();
+    if (k.kind() != TermKind::kSymbol || !v.valid()) return fail("inhibit: keyword without value");
+    if (k.text() == ":for" && !seen_for) {
+      const std::string_view h = head_of(v);
+      if ((h != "dock" && h != "approach") || v.size() != 2 || !is_name(v.child(1))) {
+        return fail("inhibit: :for takes (dock <name>) or (approach <name>)");
+      }
+      seen_for = true;
+    } else if (k.text() == ":max-s" && !seen_max) {
+      const auto s = number_of(v);
+      if (!s || *s < 0.0) return fail("inhibit: :max-s takes a number >= 0");
+      seen_max = true;
+    } else {
+      return fail("inhibit: unknown or repeated keyword");
+    }
+    k = v;
+  }
+  return kOk;
+}
+
 }  // namespace
 
 OntologyCheck check_action(TermView t) noexcept {
@@ -91,18 +169,23 @@ OntologyCheck check_action(TermView t) noexcept {
       return t.size() == 2 && is_name(t.child(1)) ? kOk : fail("open-door takes one door");
     case ActionKind::kConfirmRoute: return names_only(t, 1, "confirm-route takes places");
     case ActionKind::kStop: return t.size() == 1 ? kOk : fail("stop takes no argument");
+    case ActionKind::kResume: return t.size() == 1 ? kOk : fail("resume takes no argument");
+    case ActionKind::kInhibit: return check_inhibit(t);
     case ActionKind::kPlan: {
       if (t.size() != 2) return fail("plan takes one goal");
       const TermView g = t.child(1);
       if (proposition_kind(g) == PropositionKind::kAt) return check_proposition(g);
-      return check_action(g).ok ? kOk : fail("plan goal is not an action or (at ...)");
+      return check_action(g).ok && !pre_bridge(action_kind(g))
+                 ? kOk
+                 : fail("plan goal is not an action or (at ...)");
     }
     case ActionKind::kExecutePlan: {
       if (t.size() < 2) return fail("execute-plan takes actions");
       for (TermView c = t.first_child().next(); c.valid(); c = c.next()) {
         // Plans are flat lists of elementary actions: no nested plans.
         const ActionKind k = action_kind(c);
-        if (k == ActionKind::kPlan || k == ActionKind::kExecutePlan || !check_action(c).ok) {
+        if (k == ActionKind::kPlan || k == ActionKind::kExecutePlan || pre_bridge(k) ||
+            !check_action(c).ok) {
           return fail("execute-plan step is not an elementary action");
         }
       }
@@ -117,9 +200,20 @@ OntologyCheck check_proposition(TermView t) noexcept {
   switch (proposition_kind(t)) {
     case PropositionKind::kUnknown: return fail("unknown proposition");
     case PropositionKind::kAt:
+      if (t.size() == 2 && is_name(t.child(1))) return kOk;  // query pattern (at robot)
       return t.size() == 3 && is_name(t.child(1)) && is_name(t.child(2))
                  ? kOk
                  : fail("at takes who and place");
+    case PropositionKind::kParent:
+      if (t.size() == 2 && is_name(t.child(1))) return kOk;  // query pattern (parent p1)
+      return t.size() == 3 && is_name(t.child(1)) && is_name(t.child(2))
+                 ? kOk
+                 : fail("parent takes place and parent place");
+    case PropositionKind::kAlert:
+    case PropositionKind::kAlertCleared:
+      return t.size() == 2 && t.child(1).kind() == TermKind::kSymbol && !t.child(1).text().empty()
+                 ? kOk
+                 : fail("alert takes one alert name");
     case PropositionKind::kPose:
       if (t.size() == 2 && is_name(t.child(1))) return kOk;  // query pattern
       return t.size() == 5 && is_name(t.child(1)) && number_of(t.child(2)) &&

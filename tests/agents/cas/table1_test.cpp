@@ -87,11 +87,25 @@ TEST_F(Pair, RequestRejectedThenRefuse) {
   EXPECT_TRUE(has(b, B(Bid).D(A).done(rb())));
   EXPECT_FALSE(has(b, I(Bid).done(rb())));
   EXPECT_TRUE(has(b, D(Bid).B(A).Not().I(Bid).done(rb())));  // Reject: +D_j B_i ¬I_j Done(a)
+  const TermRef x = rb();
+  const std::uint64_t seen = b.skb().journal().last_seq();
   w.run(3);  // which triggers refuse
   // refuse row: sender +B_i B_j ¬I_i Done(a); receiver +B_j ¬I_i Done(a).
-  EXPECT_TRUE(has(b, B(Bid).B(A).Not().I(Bid).done(rb())));
-  EXPECT_FALSE(has(b, D(Bid).B(A).Not().I(Bid).done(rb())));  // trigger desire satisfied
+  // The sender made its effect, then, having nothing left to do with a,
+  // forgot the task (so a later request is answered afresh).
+  const SkbJournal& j = b.skb().journal();
+  ASSERT_GE(j.last_seq(), seen + 4U);
+  EXPECT_EQ(j.find(seen + 1)->fact, B(Bid).B(A).Not().I(Bid).done(x));
+  EXPECT_TRUE(j.find(seen + 1)->added);
+  EXPECT_EQ(j.find(seen + 2)->fact, D(Bid).B(A).Not().I(Bid).done(x));  // trigger desire satisfied
+  EXPECT_FALSE(j.find(seen + 2)->added);
+  EXPECT_EQ(j.find(seen + 3)->fact, B(Bid).D(A).done(x));  // the request is answered
+  EXPECT_FALSE(j.find(seen + 3)->added);
+  EXPECT_EQ(j.find(seen + 4)->fact, B(Bid).B(A).Not().I(Bid).done(x));  // forgotten
+  EXPECT_FALSE(j.find(seen + 4)->added);
+  EXPECT_TRUE(forgotten(b, act));
   EXPECT_TRUE(has(a, B(A).Not().I(Bid).done(ra())));
+  EXPECT_FALSE(has(a, B(A).B(Bid).D(A).done(ra())));  // answered: no record of a pending request
   EXPECT_FALSE(has(a, B(A).I(Bid).done(ra())));
   EXPECT_TRUE(has(a, D(A).done(ra())));  // Table 1 leaves A's desire to A's policy
   EXPECT_EQ(a.failed, 1);
@@ -317,6 +331,91 @@ TEST_F(Pair, DesireOfOwnCapabilityIsIntendedNotRequested) {
   own.outcome = SkillStatus::kDone;
   w.run(2);
   EXPECT_TRUE(forgotten(a, act));  // own desire achieved, all of it forgotten
+}
+
+// Table 1 has no act that ends a refused exchange. Neither side may keep a
+// fact that makes the next request of the same action go unanswered: the
+// refuser's B_j B_i ¬I_j Done(a) blocked its second refuse (precondition
+// ¬B_j B_i ¬I_j Done(a)), the requester's B_i B_j D_i Done(a) blocked the
+// request itself (precondition ¬B_i B_j D_i Done(a)).
+TEST_F(Pair, RefusedRequestIsAnsweredAgainWhenAskedAgain) {
+  b.feasible_now = false;
+  ASSERT_NE(a.desire(act.root()), kNoTerm);
+  w.run(4);
+  ASSERT_EQ(a.failed, 1);
+  // A's policy gives up and later wants it again: drop, desire.
+  ASSERT_TRUE(a.drop_desire(ra()));
+  w.run(2);
+  EXPECT_EQ(a.bridge().counters().sent[static_cast<std::size_t>(Performative::kCancel)], 0U);
+  EXPECT_EQ(a.bridge().counters().precondition_refused, 0U);  // no cancel was even tried
+  ASSERT_NE(a.desire(act.root()), kNoTerm);
+  w.run(4);
+  EXPECT_EQ(b.bridge().counters().received[static_cast<std::size_t>(Performative::kRequest)], 2U);
+  EXPECT_EQ(b.bridge().counters().sent[static_cast<std::size_t>(Performative::kRefuse)], 2U);
+  EXPECT_EQ(b.bridge().counters().precondition_refused, 0U);
+  EXPECT_EQ(a.failed, 2);
+  EXPECT_EQ(a.iai().open_count(), 0U);
+  EXPECT_EQ(b.iai().open_count(), 0U);
+  EXPECT_TRUE(forgotten(b, act));
+}
+
+TEST_F(Pair, RefusedRequestRequestedAgainIsAgreed) {
+  b.feasible_now = false;
+  ASSERT_NE(a.desire(act.root()), kNoTerm);
+  w.run(4);
+  ASSERT_EQ(a.failed, 1);
+  ASSERT_TRUE(has(a, D(A).done(ra())));  // A keeps its desire (its policy)
+  b.feasible_now = true;                // the door became openable
+  // A asks again for the desire it kept: the precondition holds now.
+  ASSERT_TRUE(a.bridge().request(Bid, ra(), w.now()).sent());
+  EXPECT_TRUE(has(a, B(A).B(Bid).D(A).done(ra())));
+  EXPECT_FALSE(has(a, B(A).Not().I(Bid).done(ra())));  // the old answer is superseded
+  w.run(4);
+  EXPECT_EQ(b.bridge().counters().sent[static_cast<std::size_t>(Performative::kAgree)], 1U);
+  EXPECT_TRUE(has(a, B(A).I(Bid).done(ra())));
+  EXPECT_TRUE(has(a, B(A).feasible(ra())));
+  EXPECT_TRUE(has(b, I(Bid).done(rb())));
+  EXPECT_TRUE(has(b, B(Bid).B(A).I(Bid).done(rb())));
+  EXPECT_FALSE(has(b, B(Bid).B(A).Not().I(Bid).done(rb())));  // no contradicting belief
+  EXPECT_EQ(arm.starts, 1);
+  arm.outcome = SkillStatus::kDone;
+  w.run(4);
+  EXPECT_TRUE(forgotten(a, act));
+  EXPECT_TRUE(forgotten(b, act));
+}
+
+TEST_F(Pair, RequestAfterARefuseCanBeCancelled) {
+  b.feasible_now = false;
+  ASSERT_NE(a.desire(act.root()), kNoTerm);
+  w.run(4);
+  b.feasible_now = true;
+  ASSERT_TRUE(a.bridge().request(Bid, ra(), w.now()).sent());
+  // The user aborts before B answers: the cancel must go out (a lingering
+  // B_i ¬I_j Done(a) made it "j already gave up").
+  ASSERT_TRUE(a.drop_desire(ra()));
+  w.run(1, &b);
+  EXPECT_EQ(a.bridge().counters().sent[static_cast<std::size_t>(Performative::kCancel)], 1U);
+  w.run(4);
+  EXPECT_FALSE(has(b, I(Bid).done(rb())));
+  EXPECT_EQ(arm.cancels, 1);
+  EXPECT_TRUE(forgotten(a, act));
+  EXPECT_TRUE(forgotten(b, act));
+}
+
+TEST_F(Pair, FailedRequestCanBeRequestedAgain) {
+  request_reaches_b();
+  w.run(3);
+  arm.outcome = SkillStatus::kFailed;
+  w.run(3);
+  ASSERT_EQ(a.failed, 1);
+  EXPECT_FALSE(has(a, B(A).B(Bid).D(A).done(ra())));  // j forgot the request, so does i
+  arm.outcome = SkillStatus::kRunning;
+  ASSERT_TRUE(a.bridge().request(Bid, ra(), w.now()).sent());
+  w.run(3);
+  EXPECT_TRUE(has(a, B(A).I(Bid).done(ra())));
+  EXPECT_TRUE(has(a, B(A).feasible(ra())));          // the agree revises ¬Feasible(a)
+  EXPECT_FALSE(has(a, B(A).Not().feasible(ra())));
+  EXPECT_EQ(arm.starts, 2);
 }
 
 }  // namespace

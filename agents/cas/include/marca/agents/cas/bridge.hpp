@@ -67,12 +67,43 @@ class BridgeClient {
   virtual void query_failed(TermRef beta) noexcept = 0;
 };
 
+// A reason copied in: callers pass views into buffers they reuse (a skill
+// unit's message, a received ACL message), and the act that reports the
+// reason may be sent steps later. Longer text is cut to kReasonChars, ending
+// in "...".
+class ReasonText {
+ public:
+  ReasonText() = default;
+  explicit ReasonText(std::string_view why) noexcept { assign(why); }
+  void assign(std::string_view why) noexcept {
+    TextOut out(buf_.data(), buf_.size());
+    out.put(why);
+    len_ = static_cast<std::uint8_t>(out.size());
+    truncated_ = out.truncated();
+  }
+  void clear() noexcept {
+    len_ = 0;
+    truncated_ = false;
+  }
+  [[nodiscard]] std::string_view view() const noexcept { return {buf_.data(), len_}; }
+  operator std::string_view() const noexcept { return view(); }  // NOLINT: reads as text
+  [[nodiscard]] bool empty() const noexcept { return len_ == 0; }
+  [[nodiscard]] bool truncated() const noexcept { return truncated_; }
+  friend bool operator==(const ReasonText& a, std::string_view b) noexcept { return a.view() == b; }
+
+ private:
+  std::array<char, kReasonChars> buf_{};
+  std::uint8_t len_{0};
+  bool truncated_{false};
+};
+static_assert(kReasonChars < 256);
+
 struct BridgeLogEntry {
   std::int64_t time_ms{0};
   acl::Performative performative{acl::Performative::kInform};
   AgentId peer{kNoAgent};
   bool incoming{false};
-  std::string_view reason{};
+  ReasonText reason{};  // a copy: the log outlives the message it came from
 };
 
 struct BridgeCounters {
@@ -80,6 +111,8 @@ struct BridgeCounters {
   std::array<std::uint32_t, acl::kPerformativeCount> received{};
   std::uint32_t precondition_refused{0};  // explicit or triggered acts not sent
   std::uint32_t not_understood_sent{0};
+  std::uint32_t pre_bridge_terms{0};      // inhibit/resume/alert that no filter took (not-understood)
+  std::uint32_t functional_replaced{0};   // older beliefs a functional belief replaced
   std::uint32_t stray_replies{0};         // replies matching no conversation
   std::uint32_t skb_errors{0};            // an effect the SKB refused (full/event queue)
   std::uint32_t capacity{0};              // term or conversation table full
@@ -143,10 +176,18 @@ class SemanticBridge {
     return log_count_ == 0 ? kEmpty : log_at(log_count_ - 1U);
   }
 
-  // The reason the next failure(j, a) reports (e.g. the skill unit's).
+  // The reason the next failure(j, a) reports (e.g. the skill unit's); copied.
   void set_failure_reason(TermRef a, std::string_view why) noexcept {
-    if (a < kSkbTerms) fail_reason_[a] = why;
+    if (a < kSkbTerms) fail_reason_[a].assign(why);
   }
+  [[nodiscard]] std::string_view failure_reason(TermRef a) const noexcept {
+    return a < kSkbTerms ? fail_reason_[a].view() : std::string_view{};
+  }
+
+  // B_me p, replacing older beliefs with the same key when p is functional
+  // (kFunctionalHeads); true when the SKB holds p. Used for every received
+  // inform and CasAgent::believe().
+  bool believe(TermRef p) noexcept;
 
   // SKB change with the error counted; true when the SKB holds the change.
   bool add(const Fact& f) noexcept;
@@ -183,9 +224,9 @@ class SemanticBridge {
   BridgeConfig cfg_{};
   BridgeCounters counters_{};
   std::int64_t now_ms_{0};  // of the message or event being handled, for the log
-  // Static reason texts per term slot, for acts triggered later by an event.
-  std::array<std::string_view, kSkbTerms> refuse_reason_{};
-  std::array<std::string_view, kSkbTerms> fail_reason_{};
+  // Reasons per term slot for acts triggered later by an event, copied in.
+  std::array<ReasonText, kSkbTerms> refuse_reason_{};
+  std::array<ReasonText, kSkbTerms> fail_reason_{};
   std::array<BridgeLogEntry, kBridgeLog> log_{};
   std::size_t log_head_{0};
   std::size_t log_count_{0};

@@ -4,6 +4,7 @@
 // lists every term.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -25,6 +26,10 @@ enum class ActionKind : std::uint8_t {
   kStop,          // (stop)
   kPlan,          // (plan <goal>)             goal: an action or (at robot <place>)
   kExecutePlan,   // (execute-plan <action>+)
+  // Handled by the Sentry's and Plan Sequencer's filters before their bridge
+  // (pre_bridge()); known here so that they validate and print.
+  kInhibit,       // (inhibit <reflex> [:for (dock|approach <name>)] [:max-s <number>])
+  kResume,        // (resume)
 };
 
 enum class PropositionKind : std::uint8_t {
@@ -35,6 +40,10 @@ enum class PropositionKind : std::uint8_t {
   kDoorState,  // (door-state <door> open|closed|locked)
   kEnergy,     // (energy <who> fraction_0_1)
   kRoute,      // (route <place>+)
+  kParent,     // (parent <place> <parent-place>): the place hierarchy
+  // Sentry -> Plan Sequencer, consumed by the Sequencer's filter (pre_bridge()).
+  kAlert,         // (alert <what>)
+  kAlertCleared,  // (alert-cleared <what>)
 };
 
 struct OntologyCheck {
@@ -46,6 +55,37 @@ struct OntologyCheck {
 [[nodiscard]] ActionKind action_kind(acl::TermView t) noexcept;
 [[nodiscard]] PropositionKind proposition_kind(acl::TermView t) noexcept;
 [[nodiscard]] std::string_view to_string(ActionKind k) noexcept;
+[[nodiscard]] std::string_view to_string(PropositionKind k) noexcept;
+// Terms the ontology knows but that belong to an agent's own message filter
+// (Sentry: inhibit; Plan Sequencer: resume, alert, alert-cleared). A CAS
+// bridge answers a request/query/inform carrying one with not-understood
+// (counted as `pre_bridge_terms`); replies about them (agree, refuse, failure,
+// inform (done (resume))) are handled normally at the requester.
+[[nodiscard]] bool pre_bridge(ActionKind k) noexcept;
+[[nodiscard]] bool pre_bridge(PropositionKind k) noexcept;
+
+// Functional propositions: at most one value per (head, first argument). A
+// new belief B_me (pose p1 ...) replaces every older B_me (pose p1 ...) and
+// B_me not (pose p1 ...): the SKB stays bounded however often a value is told.
+struct FunctionalHead {
+  PropositionKind kind;
+  std::string_view head;
+};
+inline constexpr std::array<FunctionalHead, 5> kFunctionalHeads{{
+    {PropositionKind::kPose, "pose"},              // (pose <place> x y phi)
+    {PropositionKind::kDoorState, "door-state"},  // (door-state <door> <state>)
+    {PropositionKind::kEnergy, "energy"},         // (energy <who> <fraction>)
+    {PropositionKind::kAt, "at"},                 // (at <who> <place>)
+    {PropositionKind::kParent, "parent"},         // (parent <place> <parent>): a tree
+}};
+[[nodiscard]] bool is_functional(PropositionKind k) noexcept;
+// Same head and same first argument (kind and text): (pose p1 1 2 0) and
+// (pose p1 3 4 0) share a key, (pose "p1" ...) does not.
+[[nodiscard]] bool same_key(acl::TermView a, acl::TermView b) noexcept;
+// A query pattern: a proposition with only its head and first argument,
+// (pose p1), (at robot): asked with query-ref. A complete proposition is asked
+// with query-if.
+[[nodiscard]] bool is_query_pattern(acl::TermView t) noexcept;
 // Shape check: known head, right number and kinds of arguments.
 [[nodiscard]] OntologyCheck check_action(acl::TermView t) noexcept;
 [[nodiscard]] OntologyCheck check_proposition(acl::TermView t) noexcept;
