@@ -877,8 +877,12 @@ void SemanticBridge::on_asserted(const Fact& f, std::int64_t now_ms) noexcept {
     if (!skb_.holds(f)) return;
     if (f.eval) {
       // query trigger +D_i Done(Eval(β)).
+      // A pattern (pose p1) asks for a value: query-ref; a whole proposition
+      // (at robot "Ana's office") asks yes or no: query-if.
       const AgentId j = capable_peer(a, true);
-      const ActResult r = query(j, a, Performative::kQueryRef, now_ms);
+      const Performative kind = is_query_pattern(skb_.terms().view(a)) ? Performative::kQueryRef
+                                                                        : Performative::kQueryIf;
+      const ActResult r = query(j, a, kind, now_ms);
       if (!r.sent()) {
         (void)remove(f);
         client_.query_failed(a);
