@@ -13,6 +13,7 @@ constexpr std::string_view kExplore = "explore";
 constexpr std::string_view kExploit = "exploit";
 constexpr std::string_view kOnlyEligible = "only eligible";
 constexpr std::string_view kNoEligible = "no eligible unit";
+constexpr std::string_view kUnlearnt = "not learnt: first eligible";
 
 // Out-of-range settings are pulled into the range where the update rules are
 // defined: omega in (0.5, 1] (Even-Dar & Mansour), gamma below 1 (the task
@@ -37,10 +38,14 @@ LearnerConfig sanitized(LearnerConfig c) noexcept {
 
 std::string_view to_string(Algorithm a) noexcept {
   switch (a) {
-    case Algorithm::kQLearning: return "q-learning";
-    case Algorithm::kSarsa: return "sarsa";
-    case Algorithm::kDoubleQ: return "double-q";
-    case Algorithm::kUcb: return "ucb";
+    case Algorithm::kQLearning:
+      return "q-learning";
+    case Algorithm::kSarsa:
+      return "sarsa";
+    case Algorithm::kDoubleQ:
+      return "double-q";
+    case Algorithm::kUcb:
+      return "ucb";
   }
   return "?";
 }
@@ -64,8 +69,9 @@ std::size_t ActionSet::find(std::string_view name) const noexcept {
   return count;
 }
 
-TabularLearner::TabularLearner(Algorithm algorithm, std::size_t table_count, const StateSpace& space,
-                               const ActionSet& actions, const LearnerConfig& cfg) noexcept
+TabularLearner::TabularLearner(Algorithm algorithm, std::size_t table_count,
+                               const StateSpace& space, const ActionSet& actions,
+                               const LearnerConfig& cfg) noexcept
     : cfg_(sanitized(cfg)),
       rng_(cfg.seed),
       algorithm_(algorithm),
@@ -84,7 +90,8 @@ void TabularLearner::install_default() noexcept {
       const cas::SelectorState st = space_.decode(s);
       for (std::size_t a = 0; a < actions_.count; ++a) {
         const double v = cfg_.prior(st, a);
-        for (std::size_t k = 0; k < table_count_; ++k) tables_[k].set_q(s, a, std::isfinite(v) ? v : 0.0);
+        for (std::size_t k = 0; k < table_count_; ++k)
+          tables_[k].set_q(s, a, std::isfinite(v) ? v : 0.0);
       }
     }
   }
@@ -99,7 +106,8 @@ void TabularLearner::reset() noexcept {
   on_reset();
 }
 
-void TabularLearner::bind_units(const std::array<cas::SkillUnit*, cas::kSkillUnits>& units) noexcept {
+void TabularLearner::bind_units(
+    const std::array<cas::SkillUnit*, cas::kSkillUnits>& units) noexcept {
   for (std::size_t k = 0; k < cas::kSkillUnits; ++k) {
     if (units[k] == nullptr) {
       unit_action_[k] = kNoAction;
@@ -120,18 +128,22 @@ std::size_t TabularLearner::encode(const cas::SelectorState& s) noexcept {
   return i.index;
 }
 
-cas::UnitChoice TabularLearner::select(const cas::SelectorState& state, cas::ActionKind,
-                                       const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
-                                       const std::array<bool, cas::kSkillUnits>& eligible) noexcept {
+cas::UnitChoice TabularLearner::select(
+    const cas::SelectorState& state, cas::ActionKind,
+    const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
+    const std::array<bool, cas::kSkillUnits>& eligible) noexcept {
   bind_units(units);
   std::array<bool, kMaxActions> able{};
   std::array<std::uint8_t, kMaxActions> unit_of{};
   unit_of.fill(kNoAction);
+  std::uint8_t first_unlearnt = kNoAction;
+  std::uint32_t unknown = 0;
   for (std::size_t k = 0; k < cas::kSkillUnits; ++k) {
     if (!eligible[k] || units[k] == nullptr) continue;
     const std::uint8_t a = unit_action_[k];
     if (a == kNoAction) {
-      ++counters_.unknown_units;
+      if (first_unlearnt == kNoAction) first_unlearnt = static_cast<std::uint8_t>(k);
+      ++unknown;
       continue;
     }
     // Two units with one name: the first registered carries the action.
@@ -140,6 +152,16 @@ cas::UnitChoice TabularLearner::select(const cas::SelectorState& state, cas::Act
       unit_of[a] = static_cast<std::uint8_t>(k);
     }
   }
+  bool any_learnt = false;
+  for (bool b : able) any_learnt = any_learnt || b;
+  if (!any_learnt && first_unlearnt != kNoAction) {
+    // Not the learner's business (an action only such a unit handles, like
+    // (stop)): behave like RuleSelector's fallback rather than fail it.
+    ++counters_.unlearnt_choices;
+    last_reason_ = kUnlearnt;
+    return cas::UnitChoice{first_unlearnt, last_reason_};
+  }
+  counters_.unknown_units += unknown;
   const std::size_t s = encode(state);
   const std::uint8_t a = choose_action(s, able);
   if (a == kNoAction) return cas::UnitChoice{0xFF, last_reason_};
@@ -183,7 +205,8 @@ std::uint8_t TabularLearner::choose_action(std::size_t state,
   return a;
 }
 
-std::uint8_t TabularLearner::choose(std::size_t state, const std::array<bool, kMaxActions>& eligible) noexcept {
+std::uint8_t TabularLearner::choose(std::size_t state,
+                                    const std::array<bool, kMaxActions>& eligible) noexcept {
   if (rng_.uniform() < epsilon_) {
     ++counters_.explorations;
     last_reason_ = kExplore;
@@ -196,9 +219,13 @@ std::uint8_t TabularLearner::choose(std::size_t state, const std::array<bool, kM
 
 void TabularLearner::reward(const cas::SelectorState& state, std::uint8_t unit, double reward,
                             const cas::SelectorState& next) noexcept {
-  const std::uint8_t a = action_of_unit(unit);
-  if (a == kNoAction) {
+  if (unit >= cas::kSkillUnits) {
     ++counters_.bad_units;
+    return;
+  }
+  const std::uint8_t a = unit_action_[unit];
+  if (a == kNoAction) {
+    ++counters_.unlearnt_rewards;
     return;
   }
   learn_action(encode(state), a, reward, encode(next));
@@ -273,7 +300,8 @@ std::uint8_t TabularLearner::argmax(const Table& t, std::size_t state) const noe
   return best;
 }
 
-std::uint8_t TabularLearner::greedy(std::size_t state, const std::array<bool, kMaxActions>& eligible,
+std::uint8_t TabularLearner::greedy(std::size_t state,
+                                    const std::array<bool, kMaxActions>& eligible,
                                     bool random_ties) noexcept {
   std::uint8_t best = kNoAction;
   std::uint32_t ties = 0;
@@ -293,7 +321,8 @@ std::uint8_t TabularLearner::greedy(std::size_t state, const std::array<bool, kM
   return best;
 }
 
-std::uint8_t TabularLearner::random_eligible(const std::array<bool, kMaxActions>& eligible) noexcept {
+std::uint8_t TabularLearner::random_eligible(
+    const std::array<bool, kMaxActions>& eligible) noexcept {
   std::uint32_t n = 0;
   for (std::size_t a = 0; a < actions_.count; ++a) n += eligible[a] ? 1U : 0U;
   std::uint32_t pick = rng_.below(n);

@@ -8,14 +8,19 @@ namespace marca::agents::learning {
 
 namespace {
 // Out-of-range levels read as low, like the state space's fallback.
-double level(std::uint8_t l) noexcept { return l <= 2 ? static_cast<double>(l) : 0.0; }
+double level(std::uint8_t l) noexcept {
+  return l <= 2 ? static_cast<double>(l) : 0.0;
+}
 }  // namespace
 
 double nav_effort_per_s(NavAction a) noexcept {
   switch (a) {
-    case NavAction::kHuman: return kEffortHumanPerS;
-    case NavAction::kDeliberative: return kEffortDeliberativePerS;
-    case NavAction::kReactive: return kEffortReactivePerS;
+    case NavAction::kHuman:
+      return kEffortHumanPerS;
+    case NavAction::kDeliberative:
+      return kEffortDeliberativePerS;
+    case NavAction::kReactive:
+      return kEffortReactivePerS;
   }
   return kEffortHumanPerS;  // an unknown action is charged the most
 }
@@ -26,7 +31,8 @@ NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
   t.energy = kRewardEnergyPerLevelPerS * (level(in.robot_energy) + level(in.human_energy)) * dt;
   t.effort = -nav_effort_per_s(in.action) * dt;
   const double cap_m = kMaxProgressSpeedMps * dt;
-  const double progress = std::isfinite(in.progress_m) ? std::clamp(in.progress_m, -cap_m, cap_m) : 0.0;
+  const double progress =
+      std::isfinite(in.progress_m) ? std::clamp(in.progress_m, -cap_m, cap_m) : 0.0;
   t.progress = kRewardPerProgressM * progress;
   t.arrival = in.arrived ? kRewardArrival : 0.0;
   double safety = 0.0;
@@ -40,14 +46,17 @@ NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
   return t;
 }
 
-double nav_reward(const NavRewardInputs& in) noexcept { return nav_reward_terms(in).total(); }
+double nav_reward(const NavRewardInputs& in) noexcept {
+  return nav_reward_terms(in).total();
+}
 
-void NavRewardAccumulator::add_cycle(double dt_s, double progress_m, double min_clearance_m, bool collision,
-                                     bool sentry_stop) noexcept {
+void NavRewardAccumulator::add_cycle(double dt_s, double progress_m, double min_clearance_m,
+                                     bool collision, bool sentry_stop) noexcept {
   // Safety facts count even from a cycle whose timing is broken.
   collision_ = collision_ || collision;
   sentry_stop_ = sentry_stop_ || sentry_stop;
-  if (!std::isnan(min_clearance_m) && min_clearance_m < min_clearance_m_) min_clearance_m_ = min_clearance_m;
+  if (!std::isnan(min_clearance_m) && min_clearance_m < min_clearance_m_)
+    min_clearance_m_ = min_clearance_m;
   if (!std::isfinite(dt_s) || dt_s < 0.0 || !std::isfinite(progress_m)) {
     ++bad_cycles_;
     return;

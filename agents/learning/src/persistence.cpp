@@ -2,6 +2,8 @@
 // <path>.a / <path>.b, each written as tmp + fsync + rename + fsync(dir), so a
 // crash at any instant leaves at least the older copy whole; load() takes the
 // newest copy that passes every check. Off the real-time path (allocates).
+#include "marca/agents/learning/persistence.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,7 +17,6 @@
 #include <vector>
 
 #include "marca/agents/learning/learner.hpp"
-#include "marca/agents/learning/persistence.hpp"
 
 namespace marca::agents::learning {
 
@@ -35,7 +36,9 @@ constexpr std::array<std::uint32_t, 256> kCrcTable = make_crc_table();
 // A file larger than the biggest table cannot be ours; it is not read whole.
 constexpr std::size_t kMaxFileBytes = learner_file_bytes(kMaxStates, kMaxActions, 2);
 
-std::string errno_text(int e) { return std::string(std::strerror(e)); }
+std::string errno_text(int e) {
+  return std::string(std::strerror(e));
+}
 
 // Fixed-buffer writer that keeps the running CRC; the first error sticks.
 class Writer {
@@ -127,7 +130,8 @@ Copy inspect(const std::string& file, Algorithm algorithm, std::size_t states, s
   }
   const auto size = static_cast<std::size_t>(st.st_size);
   if (size > kMaxFileBytes) {
-    c.reason = std::to_string(size) + " bytes, more than any learner file (" + std::to_string(kMaxFileBytes) + ")";
+    c.reason = std::to_string(size) + " bytes, more than any learner file (" +
+               std::to_string(kMaxFileBytes) + ")";
     ::close(fd);
     return c;
   }
@@ -160,7 +164,9 @@ std::string directory_of(const std::string& file) {
   return file.substr(0, slash);
 }
 
-std::string describe(const Copy& c) { return c.file + ": " + (c.valid ? "seq " + std::to_string(c.seq) : c.reason); }
+std::string describe(const Copy& c) {
+  return c.file + ": " + (c.valid ? "seq " + std::to_string(c.seq) : c.reason);
+}
 
 }  // namespace
 
@@ -170,8 +176,8 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc) 
   return ~crc;
 }
 
-FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algorithm, std::size_t states,
-                             std::size_t actions, std::size_t tables) {
+FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algorithm,
+                             std::size_t states, std::size_t actions, std::size_t tables) {
   FileCheck c;
   const std::size_t size = bytes.size();
   const std::uint8_t* p = bytes.data();
@@ -186,7 +192,8 @@ FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algo
   }
   const std::uint32_t version = get_u32(p + 8);
   if (version != kFileVersion) {
-    c.reason = "format version " + std::to_string(version) + ", this build reads " + std::to_string(kFileVersion);
+    c.reason = "format version " + std::to_string(version) + ", this build reads " +
+               std::to_string(kFileVersion);
     return c;
   }
   const std::uint32_t f_alg = get_u32(p + 12);
@@ -195,9 +202,9 @@ FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algo
   const std::uint32_t f_tables = get_u32(p + 24);
   if (f_states > kMaxStates || f_actions > kMaxActions || f_tables > 2 ||
       size != learner_file_bytes(f_states, f_actions, f_tables)) {
-    c.reason = std::to_string(size) + " bytes, but the header declares " + std::to_string(f_states) + " states x " +
-               std::to_string(f_actions) + " actions x " + std::to_string(f_tables) +
-               " tables (truncated, extended or a corrupt header)";
+    c.reason = std::to_string(size) + " bytes, but the header declares " +
+               std::to_string(f_states) + " states x " + std::to_string(f_actions) + " actions x " +
+               std::to_string(f_tables) + " tables (truncated, extended or a corrupt header)";
     return c;
   }
   const std::uint32_t stored = get_u32(p + size - 4U);
@@ -208,15 +215,17 @@ FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algo
   }
   if (f_alg != static_cast<std::uint32_t>(algorithm)) {
     Algorithm fa = static_cast<Algorithm>(f_alg);
-    const std::string_view name = f_alg >= 1 && f_alg <= 4 ? to_string(fa) : std::string_view{"unknown"};
-    c.reason = "written by " + std::string(name) + " (id " + std::to_string(f_alg) + "), this learner is " +
-               std::string(to_string(algorithm));
+    const std::string_view name =
+        f_alg >= 1 && f_alg <= 4 ? to_string(fa) : std::string_view{"unknown"};
+    c.reason = "written by " + std::string(name) + " (id " + std::to_string(f_alg) +
+               "), this learner is " + std::string(to_string(algorithm));
     return c;
   }
   if (f_states != states || f_actions != actions || f_tables != tables) {
-    c.reason = "holds " + std::to_string(f_states) + " states x " + std::to_string(f_actions) + " actions x " +
-               std::to_string(f_tables) + " tables, this learner has " + std::to_string(states) + " x " +
-               std::to_string(actions) + " x " + std::to_string(tables);
+    c.reason = "holds " + std::to_string(f_states) + " states x " + std::to_string(f_actions) +
+               " actions x " + std::to_string(f_tables) + " tables, this learner has " +
+               std::to_string(states) + " x " + std::to_string(actions) + " x " +
+               std::to_string(tables);
     return c;
   }
   const double eps = std::bit_cast<double>(get_u64(p + 48));
@@ -229,8 +238,8 @@ FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algo
     for (std::size_t s = 0; s < states; ++s) {
       for (std::size_t a = 0; a < actions; ++a, q += 8) {
         if (!std::isfinite(std::bit_cast<double>(get_u64(q)))) {
-          c.reason = "non-finite Q in table " + std::to_string(t) + " at state " + std::to_string(s) +
-                     " action " + std::to_string(a);
+          c.reason = "non-finite Q in table " + std::to_string(t) + " at state " +
+                     std::to_string(s) + " action " + std::to_string(a);
           return c;
         }
       }

@@ -7,10 +7,18 @@ bool LearnerSlot::emplace(Algorithm algorithm, const LearnerConfig& cfg, const S
                           const ActionSet& actions) noexcept {
   if (!space.valid() || actions.count == 0 || actions.count > kMaxActions) return false;
   switch (algorithm) {
-    case Algorithm::kQLearning: v_.emplace<QLearning>(cfg, space, actions); return true;
-    case Algorithm::kSarsa: v_.emplace<Sarsa>(cfg, space, actions); return true;
-    case Algorithm::kDoubleQ: v_.emplace<DoubleQ>(cfg, space, actions); return true;
-    case Algorithm::kUcb: v_.emplace<Ucb1>(cfg, space, actions); return true;
+    case Algorithm::kQLearning:
+      v_.emplace<QLearning>(cfg, space, actions);
+      return true;
+    case Algorithm::kSarsa:
+      v_.emplace<Sarsa>(cfg, space, actions);
+      return true;
+    case Algorithm::kDoubleQ:
+      v_.emplace<DoubleQ>(cfg, space, actions);
+      return true;
+    case Algorithm::kUcb:
+      v_.emplace<Ucb1>(cfg, space, actions);
+      return true;
   }
   return false;
 }

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"  // replaces operator new/delete and malloc in this binary
-
 #include "fixtures.hpp"
 #include "marca/agents/learning/nav_reward.hpp"
 #include "marca/agents/learning/slot.hpp"
@@ -12,10 +11,13 @@ namespace marca::agents::learning::test {
 namespace {
 
 TEST(LearningAlloc, SelectAndRewardNeverAllocate) {
-  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman);
-  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human, nullptr};
+  NamedUnit reactive("reactive"), deliberative("deliberative"),
+      human("human", cas::SkillKind::kHuman);
+  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human,
+                                                            nullptr};
   static LearnerSlot slot;
-  for (Algorithm alg : {Algorithm::kQLearning, Algorithm::kSarsa, Algorithm::kDoubleQ, Algorithm::kUcb}) {
+  for (Algorithm alg :
+       {Algorithm::kQLearning, Algorithm::kSarsa, Algorithm::kDoubleQ, Algorithm::kUcb}) {
     ASSERT_TRUE(slot.emplace(alg));
     cas::SmartSelector& sel = slot.selector();
     SplitMix64 rng(1);

@@ -41,9 +41,12 @@ struct CasNav : ::testing::Test {
   }
   cas::SkillUnit* unit_for(NavAction a) {
     switch (a) {
-      case NavAction::kHuman: return &human;
-      case NavAction::kDeliberative: return &deliberative;
-      case NavAction::kReactive: return &reactive;
+      case NavAction::kHuman:
+        return &human;
+      case NavAction::kDeliberative:
+        return &deliberative;
+      case NavAction::kReactive:
+        return &reactive;
     }
     return nullptr;
   }
@@ -114,7 +117,8 @@ TEST_F(CasNav, ExploringLearnerOnlyStartsUnitsOfTheAgent) {
   // The unit running is the one the learner's last choice maps to.
   const cas::SelectorLogEntry& last = nav.selector_log().latest();
   ASSERT_LT(last.unit, 3U);
-  EXPECT_EQ(nav.active_unit(), unit_for(static_cast<NavAction>(slot.learner().action_of_unit(last.unit))));
+  EXPECT_EQ(nav.active_unit(),
+            unit_for(static_cast<NavAction>(slot.learner().action_of_unit(last.unit))));
 }
 
 }  // namespace

@@ -67,7 +67,8 @@ struct ChainMdp {
       for (std::size_t s = 0; s < kTerminal; ++s) {
         for (std::size_t a = 0; a < 2; ++a) {
           const std::size_t n = next(s, a);
-          const double v = n == kTerminal ? 0.0 : (eps / 2.0) * q[n][kStay] + (1.0 - eps / 2.0) * q[n][kRight];
+          const double v =
+              n == kTerminal ? 0.0 : (eps / 2.0) * q[n][kStay] + (1.0 - eps / 2.0) * q[n][kRight];
           q[s][a] = reward(s, a) + gamma * v;
         }
       }

@@ -27,8 +27,8 @@ LearnerConfig chain_config() {
 // loosely for "stay", which only exploration visits (its learning rate has
 // decayed less far along its fixed point).
 template <class L>
-void expect_converges(const std::array<std::array<double, 2>, ChainMdp::kStates>& want, double tol_right,
-                      double tol_stay) {
+void expect_converges(const std::array<std::array<double, 2>, ChainMdp::kStates>& want,
+                      double tol_right, double tol_stay) {
   static L l(chain_config(), kChainSpace, kChainActions);
   l.reset();
   train_chain(l, 20000, 11);
@@ -40,12 +40,16 @@ void expect_converges(const std::array<std::array<double, 2>, ChainMdp::kStates>
   }
 }
 
-TEST(QLearning, ConvergesToOptimalQOnChain) { expect_converges<QLearning>(ChainMdp::optimal_q(0.9), 1e-6, 0.05); }
+TEST(QLearning, ConvergesToOptimalQOnChain) {
+  expect_converges<QLearning>(ChainMdp::optimal_q(0.9), 1e-6, 0.05);
+}
 TEST(Sarsa, LearnsTheEpsilonGreedyPolicysQOnChain) {
   // On-policy: the Q of the epsilon-greedy policy it follows (epsilon at its floor).
   expect_converges<Sarsa>(ChainMdp::epsilon_greedy_q(0.9, chain_config().epsilon_min), 0.3, 0.5);
 }
-TEST(DoubleQ, ConvergesToOptimalQOnChain) { expect_converges<DoubleQ>(ChainMdp::optimal_q(0.9), 1e-3, 0.2); }
+TEST(DoubleQ, ConvergesToOptimalQOnChain) {
+  expect_converges<DoubleQ>(ChainMdp::optimal_q(0.9), 1e-3, 0.2);
+}
 
 TEST(QLearning, RuleFourWithPerPairDecayingRate) {
   LearnerConfig c = chain_config();
@@ -131,8 +135,10 @@ TEST_P(Eligibility, IneligibleUnitsAreNeverChosen) {
   static LearnerSlot slot;
   ASSERT_TRUE(slot.emplace(GetParam(), c));
   TabularLearner& l = slot.learner();
-  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman);
-  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human, nullptr};
+  NamedUnit reactive("reactive"), deliberative("deliberative"),
+      human("human", cas::SkillKind::kHuman);
+  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human,
+                                                            nullptr};
   SplitMix64 rng(3);
   for (int k = 0; k < 20000; ++k) {
     std::array<bool, cas::kSkillUnits> eligible{};
@@ -157,17 +163,18 @@ TEST_P(Eligibility, IneligibleUnitsAreNeverChosen) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Eligibility,
-                         ::testing::Values(Algorithm::kQLearning, Algorithm::kSarsa, Algorithm::kDoubleQ,
-                                           Algorithm::kUcb),
+                         ::testing::Values(Algorithm::kQLearning, Algorithm::kSarsa,
+                                           Algorithm::kDoubleQ, Algorithm::kUcb),
                          [](const auto& p) {
                            std::string n(to_string(p.param));
-                           for (char& ch : n) if (ch == '-') ch = '_';
+                           for (char& ch : n)
+                             if (ch == '-') ch = '_';
                            return n;
                          });
 
 TEST(UnitMapping, ByNameWhateverTheRegistrationOrder) {
-  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman),
-      other("teleop");
+  NamedUnit reactive("reactive"), deliberative("deliberative"),
+      human("human", cas::SkillKind::kHuman), other("teleop");
   static QLearning l;
   // NavigationalAgent's order: reactive, deliberative, human.
   l.bind_units({&reactive, &deliberative, &human, nullptr});
@@ -187,7 +194,11 @@ TEST(UnitMapping, ByNameWhateverTheRegistrationOrder) {
   EXPECT_EQ(l.visits(si, static_cast<std::size_t>(NavAction::kReactive)), 1U);
   EXPECT_EQ(l.visits(si, static_cast<std::size_t>(NavAction::kHuman)), 0U);
   l.reward(s, 0, 7.0, s);  // "teleop" is no action
-  EXPECT_EQ(l.counters().bad_units, 1U);
+  EXPECT_EQ(l.counters().unlearnt_rewards, 1U);
+  l.reward(s, 4, 7.0, s);  // no such unit
+  l.reward(s, 0xFF, 7.0, s);
+  EXPECT_EQ(l.counters().bad_units, 2U);
+  EXPECT_EQ(l.counters().updates, 1U);
 }
 
 TEST(UnitMapping, UnknownUnitIsNeverChosen) {
@@ -197,12 +208,31 @@ TEST(UnitMapping, UnknownUnitIsNeverChosen) {
   c.epsilon_min = 1.0;
   QLearning l(c);
   for (int k = 0; k < 100; ++k) {
-    const cas::UnitChoice ch = l.select(kNavStateSpace.decode(0), cas::ActionKind::kGoTo,
-                                        {&other, &reactive, nullptr, nullptr}, {true, true, false, false});
+    const cas::UnitChoice ch =
+        l.select(kNavStateSpace.decode(0), cas::ActionKind::kGoTo,
+                 {&other, &reactive, nullptr, nullptr}, {true, true, false, false});
     EXPECT_EQ(ch.unit, 1U);
     EXPECT_EQ(ch.reason, "only eligible");
   }
   EXPECT_EQ(l.counters().unknown_units, 100U);
+}
+
+TEST(UnitMapping, AnActionOnlyAnUnlearntUnitHandlesStillGetsItsUnit) {
+  // The Navigational "stop" unit for (stop): the learner must not fail it.
+  NamedUnit reactive("reactive"), stop("stop");
+  static QLearning l;
+  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, nullptr, nullptr, &stop};
+  const cas::UnitChoice ch =
+      l.select(kNavStateSpace.decode(0), cas::ActionKind::kStop, units, {false, false, false, true});
+  EXPECT_EQ(ch.unit, 3U);
+  EXPECT_EQ(ch.reason, "not learnt: first eligible");
+  EXPECT_EQ(l.counters().unlearnt_choices, 1U);
+  EXPECT_EQ(l.counters().decisions, 0U);  // not a learning decision
+  l.reward(kNavStateSpace.decode(0), 3, 1.0, kNavStateSpace.decode(0));
+  EXPECT_EQ(l.counters().unlearnt_rewards, 1U);
+  EXPECT_EQ(l.counters().updates, 0U);
+  // Nothing eligible at all: no unit.
+  EXPECT_EQ(l.select(kNavStateSpace.decode(0), cas::ActionKind::kStop, units, {}).unit, 0xFF);
 }
 
 TEST(Sarsa, BootstrapsOnTheActionActuallyTaken) {
@@ -210,7 +240,8 @@ TEST(Sarsa, BootstrapsOnTheActionActuallyTaken) {
   Sarsa sarsa(c, kChainSpace, kChainActions);
   QLearning ql(c, kChainSpace, kChainActions);
   // Make Q(1, right) = 10 and Q(1, stay) = 2 in both (first updates: alpha 1).
-  for (TabularLearner* l : {static_cast<TabularLearner*>(&sarsa), static_cast<TabularLearner*>(&ql)}) {
+  for (TabularLearner* l :
+       {static_cast<TabularLearner*>(&sarsa), static_cast<TabularLearner*>(&ql)}) {
     l->learn_action(1, ChainMdp::kRight, 10.0, ChainMdp::kTerminal);
     l->learn_action(1, ChainMdp::kStay, 2.0, ChainMdp::kTerminal);
     l->end_episode();
@@ -331,14 +362,15 @@ TEST(BadInput, CountedAndIgnored) {
   EXPECT_EQ(l.counters().bad_states, 2U);
   l.learn_action(0, 3, 1.0, 1);
   l.reward(kNavStateSpace.decode(0), 9, 1.0, kNavStateSpace.decode(0));
-  EXPECT_EQ(l.counters().bad_units, 2U);
+  EXPECT_EQ(l.counters().bad_units, 2U);  // action 3 of 3, unit 9 of 4
   EXPECT_EQ(l.counters().updates, 0U);
   // A state with an out-of-range feature is learnt under its fallback, counted.
   NamedUnit reactive("reactive");
   cas::SelectorState bad = kNavStateSpace.decode(0);
   bad.features[3] = 9;
-  const cas::UnitChoice ch = l.select(bad, cas::ActionKind::kGoTo, {&reactive, nullptr, nullptr, nullptr},
-                                      {true, false, false, false});
+  const cas::UnitChoice ch =
+      l.select(bad, cas::ActionKind::kGoTo, {&reactive, nullptr, nullptr, nullptr},
+               {true, false, false, false});
   EXPECT_EQ(ch.unit, 0U);
   EXPECT_EQ(l.counters().bad_states, 3U);
 }
@@ -350,7 +382,8 @@ TEST(Prior, IntuitiveRuleIsTheDefaultTable) {
     NavAction want = NavAction::kReactive;
     if (s.features[cas::kFeatureCriticalObstacle] != 0) {
       want = NavAction::kHuman;
-    } else if (s.features[cas::kFeatureObstacle] == 0 && s.features[cas::kFeatureLocalMinimum] == 0) {
+    } else if (s.features[cas::kFeatureObstacle] == 0 &&
+               s.features[cas::kFeatureLocalMinimum] == 0) {
       want = NavAction::kDeliberative;
     }
     EXPECT_EQ(l.best_action(i), static_cast<std::uint8_t>(want)) << i;

@@ -1,10 +1,10 @@
 // The Navigational reward's properties: effort order, energy, progress,
 // safety, and robustness to bad numbers.
+#include "marca/agents/learning/nav_reward.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "marca/agents/learning/nav_reward.hpp"
 
 namespace marca::agents::learning {
 namespace {

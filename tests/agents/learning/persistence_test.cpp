@@ -2,9 +2,10 @@
 // the other copy or the default table with a reason, and a saver SIGKILLed at
 // random moments always leaves a loadable table at least as new as the last
 // save it completed.
-#include <gtest/gtest.h>
+#include "marca/agents/learning/persistence.hpp"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -22,7 +23,6 @@
 
 #include "fixtures.hpp"
 #include "marca/agents/learning/learners.hpp"
-#include "marca/agents/learning/persistence.hpp"
 
 namespace marca::agents::learning::test {
 namespace {
@@ -225,7 +225,8 @@ TEST_F(Persist, NonFiniteValuesAreRejectedEvenWithAGoodCrc) {
   static QLearning back;
   const PersistResult r = back.load(path_);
   EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("non-finite Q in table 0 at state 5 action 1"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("non-finite Q in table 0 at state 5 action 1"), std::string::npos)
+      << r.message;
 }
 
 TEST_F(Persist, SaveAfterACorruptNewestKeepsTheValidOne) {
@@ -309,9 +310,11 @@ TEST_F(Persist, SigkillDuringSavesNeverLosesACompletedSave) {
   RecordProperty("rounds", rounds);
   RecordProperty("last_seq", static_cast<int>(last_reported));
   RecordProperty("loaded_unreported", loaded_newer);
-  std::printf("kill test: %d rounds, last reported seq %llu, last loaded seq %llu, %d loads newer than reported\n",
-              rounds, static_cast<unsigned long long>(last_reported), static_cast<unsigned long long>(last_loaded),
-              loaded_newer);
+  std::printf(
+      "kill test: %d rounds, last reported seq %llu, last loaded seq %llu, %d loads newer than "
+      "reported\n",
+      rounds, static_cast<unsigned long long>(last_reported),
+      static_cast<unsigned long long>(last_loaded), loaded_newer);
 }
 
 TEST(Crc32, KnownVector) {

@@ -1,12 +1,13 @@
 // StateSpace: index/decode round trip over every Navigational state, and the
 // fallback for bad or missing features.
+#include "marca/agents/learning/state_space.hpp"
+
 #include <gtest/gtest.h>
 
 #include <set>
 
 #include "marca/agents/learning/nav.hpp"
 #include "marca/agents/learning/slot.hpp"
-#include "marca/agents/learning/state_space.hpp"
 
 namespace marca::agents::learning {
 namespace {

@@ -64,26 +64,31 @@ using DoubleQConfig = LearnerConfig;
 using UcbConfig = LearnerConfig;
 
 struct LearnerCounters {
-  std::uint64_t decisions{0};      // select() calls that chose a unit
-  std::uint64_t explorations{0};   // ... at random (epsilon)
-  std::uint64_t exploitations{0};  // ... greedily
-  std::uint64_t ucb_choices{0};    // ... by the UCB1 index
-  std::uint64_t only_eligible{0};  // ... because one unit was eligible
-  std::uint64_t no_eligible{0};    // select() with nothing to choose
-  std::uint64_t unknown_units{0};  // eligible units whose name is no action (never chosen)
-  std::uint64_t updates{0};        // table updates
-  std::uint64_t frozen_rewards{0}; // rewards ignored in frozen mode
-  std::uint64_t bad_states{0};     // states with a feature out of range or missing
-  std::uint64_t bad_units{0};      // rewards for a unit that maps to no action
-  std::uint64_t bad_rewards{0};    // non-finite rewards (ignored)
+  std::uint64_t decisions{0};       // select() calls that chose a unit
+  std::uint64_t explorations{0};    // ... at random (epsilon)
+  std::uint64_t exploitations{0};   // ... greedily
+  std::uint64_t ucb_choices{0};     // ... by the UCB1 index
+  std::uint64_t only_eligible{0};   // ... because one unit was eligible
+  std::uint64_t no_eligible{0};     // select() with nothing to choose
+  // Eligible units whose name is no action, passed over for a learnt one.
+  std::uint64_t unknown_units{0};
+  // select() calls where no eligible unit was a learnt action (e.g. the
+  // Navigational "stop" unit for (stop)): the first eligible unit is chosen.
+  std::uint64_t unlearnt_choices{0};
+  std::uint64_t unlearnt_rewards{0};  // rewards for such a unit (ignored)
+  std::uint64_t updates{0};         // table updates
+  std::uint64_t frozen_rewards{0};  // rewards ignored in frozen mode
+  std::uint64_t bad_states{0};      // states with a feature out of range or missing
+  std::uint64_t bad_units{0};       // rewards for a unit index out of range, or an action out of range
+  std::uint64_t bad_rewards{0};     // non-finite rewards (ignored)
 };
 
 // Outcome of save()/load(): `message` names the file(s) and what was wrong.
 struct PersistResult {
   bool ok{false};
-  std::uint64_t seq{0};       // sequence number written / loaded
-  std::string file{};         // the copy written / loaded
-  bool used_default{false};   // load: no valid copy, the default table is in place
+  std::uint64_t seq{0};      // sequence number written / loaded
+  std::string file{};        // the copy written / loaded
+  bool used_default{false};  // load: no valid copy, the default table is in place
   std::string message{};
 };
 
@@ -97,9 +102,10 @@ class TabularLearner : public cas::SmartSelector {
   ~TabularLearner() override = default;
 
   // ---- cas::SmartSelector (real-time) ----
-  [[nodiscard]] cas::UnitChoice select(const cas::SelectorState& state, cas::ActionKind action,
-                                       const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
-                                       const std::array<bool, cas::kSkillUnits>& eligible) noexcept final;
+  [[nodiscard]] cas::UnitChoice select(
+      const cas::SelectorState& state, cas::ActionKind action,
+      const std::array<cas::SkillUnit*, cas::kSkillUnits>& units,
+      const std::array<bool, cas::kSkillUnits>& eligible) noexcept final;
   void reward(const cas::SelectorState& state, std::uint8_t unit, double reward,
               const cas::SelectorState& next) noexcept final;
 
@@ -107,7 +113,8 @@ class TabularLearner : public cas::SmartSelector {
   // `eligible[a]` for actions; returns the action or kNoAction.
   [[nodiscard]] std::uint8_t choose_action(std::size_t state,
                                            const std::array<bool, kMaxActions>& eligible) noexcept;
-  void learn_action(std::size_t state, std::size_t action, double reward, std::size_t next) noexcept;
+  void learn_action(std::size_t state, std::size_t action, double reward,
+                    std::size_t next) noexcept;
   // The episode ended: SARSA closes its pending transition as terminal
   // (no bootstrap); the others have nothing pending.
   void end_episode() noexcept;
@@ -134,7 +141,8 @@ class TabularLearner : public cas::SmartSelector {
   // The learning rate the pair's next update uses (table 0).
   [[nodiscard]] double alpha(std::size_t state, std::size_t action) const noexcept;
   [[nodiscard]] double epsilon() const noexcept { return epsilon_; }
-  // "explore", "exploit", "ucb", "only eligible", "no eligible unit" (static).
+  // "explore", "exploit", "ucb", "only eligible", "not learnt: first eligible",
+  // "no eligible unit" (static).
   [[nodiscard]] std::string_view last_reason() const noexcept { return last_reason_; }
   [[nodiscard]] const LearnerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] std::size_t table_count() const noexcept { return table_count_; }
@@ -164,7 +172,8 @@ class TabularLearner : public cas::SmartSelector {
   [[nodiscard]] virtual std::uint8_t choose(std::size_t state,
                                             const std::array<bool, kMaxActions>& eligible) noexcept;
   // One experience tuple (never frozen, reward finite, indices valid).
-  virtual void learn(std::size_t state, std::size_t action, double reward, std::size_t next) noexcept = 0;
+  virtual void learn(std::size_t state, std::size_t action, double reward,
+                     std::size_t next) noexcept = 0;
   virtual void on_end_episode() noexcept {}
   virtual void on_reset() noexcept {}
   // The value select() maximises when greedy (Double Q: the sum of both).
@@ -174,9 +183,11 @@ class TabularLearner : public cas::SmartSelector {
   [[nodiscard]] double rate(const Table& t, std::size_t state, std::size_t action) const noexcept;
   [[nodiscard]] double max_q(const Table& t, std::size_t state) const noexcept;
   [[nodiscard]] std::uint8_t argmax(const Table& t, std::size_t state) const noexcept;
-  [[nodiscard]] std::uint8_t greedy(std::size_t state, const std::array<bool, kMaxActions>& eligible,
+  [[nodiscard]] std::uint8_t greedy(std::size_t state,
+                                    const std::array<bool, kMaxActions>& eligible,
                                     bool random_ties) noexcept;
-  [[nodiscard]] std::uint8_t random_eligible(const std::array<bool, kMaxActions>& eligible) noexcept;
+  [[nodiscard]] std::uint8_t random_eligible(
+      const std::array<bool, kMaxActions>& eligible) noexcept;
   void set_reason(std::string_view r) noexcept { last_reason_ = r; }
   [[nodiscard]] std::size_t encode(const cas::SelectorState& s) noexcept;
 

@@ -41,7 +41,8 @@ class Sarsa final : public TabularLearner {
   // shows which action was taken in s'; when the next experience starts
   // elsewhere, the last action chosen in s' is used, else the greedy one.
   void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
-  [[nodiscard]] std::uint8_t choose(std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
+  [[nodiscard]] std::uint8_t choose(
+      std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
   void on_end_episode() noexcept override;
   void on_reset() noexcept override;
 
@@ -83,7 +84,8 @@ class Ucb1 final : public TabularLearner {
  protected:
   // Q holds the sample mean of the rewards (alpha = 1/n), n(s,a) the plays.
   void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
-  [[nodiscard]] std::uint8_t choose(std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
+  [[nodiscard]] std::uint8_t choose(
+      std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
 };
 
 }  // namespace marca::agents::learning

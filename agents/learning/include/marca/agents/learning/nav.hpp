@@ -26,7 +26,8 @@ inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kN
 // The intuitive rule as a prior: the action it picks starts at kNavPriorQ,
 // the others at 0 (so an untrained or fallback table behaves like the rule).
 inline constexpr double kNavPriorQ = 1.0;
-[[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state, std::size_t action) noexcept;
+[[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state,
+                                         std::size_t action) noexcept;
 
 // Defaults for the Navigational Agent (docs/learning.md): gamma 0.9,
 // omega 0.8, epsilon 0.3 -> 0.02 by 0.999 per decision, the intuitive prior.

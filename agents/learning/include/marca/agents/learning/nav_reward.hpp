@@ -16,12 +16,12 @@ struct NavRewardInputs {
   NavAction action{NavAction::kReactive};  // the unit that drove this period
   std::uint8_t robot_energy{2};            // RE 0 low, 1 medium, 2 high (other: low)
   std::uint8_t human_energy{2};            // HE 0 low, 1 medium, 2 high (other: low)
-  double progress_m{0.0};   // along the route this period, negative when going back
-  double dt_s{0.0};         // the period's length
-  double min_clearance_m{1e9};  // nearest obstacle seen during the period (NaN: unknown)
-  bool collision{false};    // contact with an obstacle
-  bool arrived{false};      // the goal was reached in this period
-  bool sentry_stop{false};  // the Sentry's reflex stopped the chair in this period
+  double progress_m{0.0};                  // along the route this period, negative when going back
+  double dt_s{0.0};                        // the period's length
+  double min_clearance_m{1e9};             // nearest obstacle seen during the period (NaN: unknown)
+  bool collision{false};                   // contact with an obstacle
+  bool arrived{false};                     // the goal was reached in this period
+  bool sentry_stop{false};                 // the Sentry's reflex stopped the chair in this period
 };
 
 // Reward per second per energy level (RE and HE each 0..2).
@@ -46,11 +46,13 @@ inline constexpr double kMaxRewardDtS = 5.0;
 
 struct NavRewardTerms {
   double energy{0.0};
-  double effort{0.0};     // <= 0
+  double effort{0.0};  // <= 0
   double progress{0.0};
   double arrival{0.0};
-  double safety{0.0};     // <= 0: near miss, reflex stop, collision
-  [[nodiscard]] double total() const noexcept { return energy + effort + progress + arrival + safety; }
+  double safety{0.0};  // <= 0: near miss, reflex stop, collision
+  [[nodiscard]] double total() const noexcept {
+    return energy + effort + progress + arrival + safety;
+  }
 };
 
 // Non-finite or negative dt_s and non-finite progress count as 0.
@@ -68,8 +70,8 @@ class NavRewardAccumulator {
                  bool sentry_stop) noexcept;
   // The period's inputs for the unit that drove it and the energies now;
   // starts the next period.
-  [[nodiscard]] NavRewardInputs take(NavAction action, std::uint8_t robot_energy, std::uint8_t human_energy,
-                                     bool arrived) noexcept;
+  [[nodiscard]] NavRewardInputs take(NavAction action, std::uint8_t robot_energy,
+                                     std::uint8_t human_energy, bool arrived) noexcept;
   [[nodiscard]] double period_s() const noexcept { return dt_s_; }
   [[nodiscard]] std::uint32_t bad_cycles() const noexcept { return bad_cycles_; }
 

@@ -25,7 +25,8 @@ inline constexpr std::size_t kFileHeaderBytes = 56;
 
 // CRC-32 (IEEE 802.3, reflected 0xEDB88320, as zlib): continue with the
 // previous result as `crc` (0 to start).
-[[nodiscard]] std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0) noexcept;
+[[nodiscard]] std::uint32_t crc32(const std::uint8_t* data, std::size_t n,
+                                  std::uint32_t crc = 0) noexcept;
 
 // The checks load() makes on one copy's bytes, in this order: size, magic,
 // version, declared shape vs size, CRC, algorithm, shape vs the learner,
@@ -36,6 +37,7 @@ struct FileCheck {
   std::string reason{};
 };
 [[nodiscard]] FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algorithm,
-                                           std::size_t states, std::size_t actions, std::size_t tables);
+                                           std::size_t states, std::size_t actions,
+                                           std::size_t tables);
 
 }  // namespace marca::agents::learning

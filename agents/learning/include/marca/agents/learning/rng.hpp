@@ -20,9 +20,7 @@ class SplitMix64 {
     return z ^ (z >> 31);
   }
   // Uniform in [0, 1): the top 53 bits.
-  [[nodiscard]] double uniform() noexcept {
-    return static_cast<double>(next() >> 11) * 0x1.0p-53;
-  }
+  [[nodiscard]] double uniform() noexcept { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   // Uniform in [0, n) for small n (n == 0 gives 0); the modulo bias is below 2^-60.
   [[nodiscard]] std::uint32_t below(std::uint32_t n) noexcept {
     return n == 0 ? 0U : static_cast<std::uint32_t>(next() % n);
