@@ -527,15 +527,18 @@ void SemanticBridge::receive_request(const AclMessage& msg, std::int64_t now_ms)
     refuse_raw("conversation table full");
     return;
   }
-  if (skb_.size() + 3 > Skb::kCapacity || skb_.event_room() < 4) {
+  if (skb_.size() + 3 > Skb::kCapacity || skb_.event_room() < 5) {
     iai_.close(conv);
-    refuse_raw(skb_.event_room() < 4 ? "SKB event queue full" : "SKB full");
+    refuse_raw(skb_.event_room() < 5 ? "SKB event queue full" : "SKB full");
     return;
   }
   // A new request opens a new exchange: what j told i about an earlier one
   // (B_j B_i ¬I_j Done(a), the refuse's sender effect) no longer holds, and
   // would block the refuse precondition ¬B_j B_i ¬I_j Done(a).
   (void)remove(B(me()).B(i).Not().I(me()).done(a));
+  // A refuse that never went out (send failed) left its trigger desire; it
+  // must not swallow the event of this request's rejection.
+  (void)remove(D(me()).B(i).Not().I(me()).done(a));
   (void)add(B(me()).D(i).done(a));  // receiver: +B_j D_i Done(a)
   const RequestDecision d = client_.decide(i, skb_.terms().view(a));
   if (d.decision == Decision::kAccept) {
@@ -838,7 +841,12 @@ void SemanticBridge::on_asserted(const Fact& f, std::int64_t now_ms) noexcept {
     if (f.prefix[1].agent == self && f.eval && f.pred == Predicate::kHolds) {
       answer_query(a, now_ms);
     } else if (f.prefix[1].agent != self && !f.eval) {
-      (void)inform(f.prefix[1].agent, Formula{f.pred, f.pred_negated, a}, now_ms);
+      // Nothing re-triggers a desire left behind (a later +B_i φ does not),
+      // so one that could not be acted on now is dropped rather than left to
+      // pin its term; the refusal is counted and logged by inform().
+      if (!inform(f.prefix[1].agent, Formula{f.pred, f.pred_negated, a}, now_ms).sent()) {
+        (void)remove(f);
+      }
     }
     return;
   }

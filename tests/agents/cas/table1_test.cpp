@@ -57,6 +57,9 @@ TEST_F(Pair, InformPreconditionFailsWhenSenderDoesNotBelieve) {
   EXPECT_EQ(a.bridge().log_latest().reason, "B_i phi does not hold");
   EXPECT_EQ(b.iai().counters().received, 0U);
   EXPECT_TRUE(forgotten(b, phi));
+  // Nothing would ever act on the desire again (a later +B_i φ is no
+  // trigger): it is dropped instead of pinning its term in the SKB.
+  EXPECT_TRUE(forgotten(a, phi));
   const ActResult r = a.bridge().inform(Bid, Formula{Predicate::kHolds, false, p}, w.now());
   EXPECT_EQ(r.code, ActResult::Code::kPrecondition);
 }
@@ -416,6 +419,21 @@ TEST_F(Pair, FailedRequestCanBeRequestedAgain) {
   EXPECT_TRUE(has(a, B(A).feasible(ra())));          // the agree revises ¬Feasible(a)
   EXPECT_FALSE(has(a, B(A).Not().feasible(ra())));
   EXPECT_EQ(arm.starts, 2);
+}
+
+TEST_F(Pair, LeftoverRefuseDesireDoesNotSwallowTheNextRefuse) {
+  // A refuse that never went out leaves D_j B_i ¬I_j Done(a) behind (here
+  // its precondition failed: nothing was requested yet).
+  const TermRef x = b.skb().terms().intern(act.root());
+  ASSERT_TRUE(b.bridge().add(D(Bid).B(A).Not().I(Bid).done(x)));
+  w.run(1, &a);
+  ASSERT_TRUE(has(b, D(Bid).B(A).Not().I(Bid).done(x)));
+  b.feasible_now = false;
+  ASSERT_NE(a.desire(act.root()), kNoTerm);
+  w.run(4);
+  EXPECT_EQ(b.bridge().counters().sent[static_cast<std::size_t>(Performative::kRefuse)], 1U);
+  EXPECT_EQ(a.failed, 1);
+  EXPECT_EQ(a.last_failure, "not feasible now");
 }
 
 }  // namespace
