@@ -4,6 +4,7 @@
 // Also: the task-table entry point step_task().
 #include <gtest/gtest.h>
 
+#include <iterator>
 #include <random>
 
 #include "harness.hpp"
@@ -19,21 +20,24 @@ using acl::Performative;
 void random_term(std::mt19937& rng, acl::TermWriter& w, int depth) {
   static constexpr std::string_view kHeads[] = {"go-to", "open-door", "stop", "plan", "execute-plan",
                                                 "pose", "label", "door-state", "energy", "done",
-                                                "not", "eval", "feasible", "fly-to", "at"};
-  static constexpr std::string_view kNames[] = {"p1", "door-3", "robot", "open", "closed"};
+                                                "not", "eval", "feasible", "fly-to", "at",
+                                                "parent", "inhibit", "resume", "alert",
+                                                "alert-cleared", "dock"};
+  static constexpr std::string_view kNames[] = {"p1", "door-3", "robot", "open", "closed",
+                                                ":for", ":max-s", "obstacle-stop"};
   std::uniform_int_distribution<int> pick(0, 9);
   const int k = pick(rng);
   if (depth > 3 || k < 3) {
     switch (k % 4) {
-      case 0: (void)w.string(kNames[rng() % 5]); break;
-      case 1: (void)w.symbol(kNames[rng() % 5]); break;
+      case 0: (void)w.string(kNames[rng() % std::size(kNames)]); break;
+      case 1: (void)w.symbol(kNames[rng() % std::size(kNames)]); break;
       case 2: (void)w.real(static_cast<double>(rng() % 100) / 10.0); break;
       default: (void)w.integer(static_cast<std::int64_t>(rng() % 7)); break;
     }
     return;
   }
   (void)w.open();
-  (void)w.symbol(kHeads[rng() % 15]);
+  (void)w.symbol(kHeads[rng() % std::size(kHeads)]);
   const int n = static_cast<int>(rng() % 4);
   for (int i = 0; i < n; ++i) random_term(rng, w, depth + 1);
   (void)w.close();
@@ -89,6 +93,19 @@ TEST(Robustness, RandomMessagesKeepInvariants) {
     for (std::size_t k = 0; k < a.skb().size(); ++k) {
       ASSERT_TRUE(a.skb().terms().live(a.skb().at(k).term)) << round;
       ASSERT_GT(a.skb().terms().refs(a.skb().at(k).term), 0U) << round;
+    }
+    // A functional proposition has at most one believed value per key
+    // (a negation beside it, B not (door-state d open), is consistent).
+    for (std::size_t k = 0; k < a.skb().size(); ++k) {
+      const Fact& f = a.skb().at(k);
+      if (f.depth != 1 || f.pred != Predicate::kHolds || f.eval || f.pred_negated) continue;
+      const acl::TermView t = a.skb().terms().view(f.term);
+      if (!is_functional(proposition_kind(t)) || is_query_pattern(t)) continue;
+      for (std::size_t m2 = k + 1; m2 < a.skb().size(); ++m2) {
+        const Fact& g = a.skb().at(m2);
+        if (g.depth != 1 || g.pred != Predicate::kHolds || g.eval || g.pred_negated) continue;
+        ASSERT_FALSE(same_key(t, a.skb().terms().view(g.term))) << round;
+      }
     }
   }
   EXPECT_GT(a.bridge().counters().not_understood_sent, 0U);
