@@ -173,7 +173,9 @@ std::uint8_t TabularLearner::choose_action(std::size_t state,
   std::array<bool, kMaxActions> able{};
   std::size_t n = 0;
   std::uint8_t only = kNoAction;
-  for (std::size_t a = 0; a < actions_.count; ++a) {
+  // An invalid space has no rows: nothing can be chosen or learnt.
+  const std::size_t usable = space_.valid() ? actions_.count : 0U;
+  for (std::size_t a = 0; a < usable; ++a) {
     able[a] = eligible[a];
     if (able[a]) {
       ++n;
@@ -190,18 +192,19 @@ std::uint8_t TabularLearner::choose_action(std::size_t state,
     state = space_.size() - 1U;
   }
   ++counters_.decisions;
+  std::uint8_t a = only;
   if (n == 1) {
     ++counters_.only_eligible;
     last_reason_ = kOnlyEligible;
-    return only;
-  }
-  if (cfg_.frozen) {
+  } else if (cfg_.frozen) {
     ++counters_.exploitations;
     last_reason_ = kExploit;
-    return greedy(state, able, false);
+    a = greedy(state, able, false);
+  } else {
+    a = choose(state, able);
+    epsilon_ = std::max(cfg_.epsilon_min, epsilon_ * cfg_.epsilon_decay);
   }
-  const std::uint8_t a = choose(state, able);
-  epsilon_ = std::max(cfg_.epsilon_min, epsilon_ * cfg_.epsilon_decay);
+  on_chosen(state, a);
   return a;
 }
 

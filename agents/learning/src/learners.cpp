@@ -20,11 +20,9 @@ void QLearning::learn(std::size_t s, std::size_t a, double r, std::size_t next) 
 
 // ---- SARSA ----
 
-std::uint8_t Sarsa::choose(std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept {
-  const std::uint8_t a = TabularLearner::choose(s, eligible);
+void Sarsa::on_chosen(std::size_t s, std::uint8_t a) noexcept {
   last_choice_state_ = s;
   last_choice_ = a;
-  return a;
 }
 
 void Sarsa::learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept {

@@ -222,8 +222,8 @@ TEST(UnitMapping, AnActionOnlyAnUnlearntUnitHandlesStillGetsItsUnit) {
   NamedUnit reactive("reactive"), stop("stop");
   static QLearning l;
   const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, nullptr, nullptr, &stop};
-  const cas::UnitChoice ch =
-      l.select(kNavStateSpace.decode(0), cas::ActionKind::kStop, units, {false, false, false, true});
+  const cas::UnitChoice ch = l.select(kNavStateSpace.decode(0), cas::ActionKind::kStop, units,
+                                      {false, false, false, true});
   EXPECT_EQ(ch.unit, 3U);
   EXPECT_EQ(ch.reason, "not learnt: first eligible");
   EXPECT_EQ(l.counters().unlearnt_choices, 1U);

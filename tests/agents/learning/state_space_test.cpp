@@ -88,6 +88,12 @@ TEST(StateSpace, InvalidDefinitionsHaveNoStates) {
   EXPECT_EQ(zero.decode(5).count, 0U);
   // A decode past the end gives the last state, never garbage.
   EXPECT_EQ(kNavStateSpace.index(kNavStateSpace.decode(1000)).index, 71U);
+  // A learner built on one directly chooses and learns nothing.
+  static QLearning none(nav_learner_config(), huge);
+  EXPECT_EQ(none.choose_action(0, {true, true, true, false}), TabularLearner::kNoAction);
+  EXPECT_EQ(none.last_reason(), "no eligible unit");
+  none.learn_action(0, 0, 1.0, 0);
+  EXPECT_EQ(none.counters().updates, 0U);
   static LearnerSlot slot;
   EXPECT_FALSE(slot.emplace(Algorithm::kSarsa, nav_learner_config(), huge));
   EXPECT_EQ(slot.algorithm(), Algorithm::kQLearning);

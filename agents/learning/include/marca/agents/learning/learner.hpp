@@ -64,23 +64,23 @@ using DoubleQConfig = LearnerConfig;
 using UcbConfig = LearnerConfig;
 
 struct LearnerCounters {
-  std::uint64_t decisions{0};       // select() calls that chose a unit
-  std::uint64_t explorations{0};    // ... at random (epsilon)
-  std::uint64_t exploitations{0};   // ... greedily
-  std::uint64_t ucb_choices{0};     // ... by the UCB1 index
-  std::uint64_t only_eligible{0};   // ... because one unit was eligible
-  std::uint64_t no_eligible{0};     // select() with nothing to choose
+  std::uint64_t decisions{0};      // select() calls that chose a unit
+  std::uint64_t explorations{0};   // ... at random (epsilon)
+  std::uint64_t exploitations{0};  // ... greedily
+  std::uint64_t ucb_choices{0};    // ... by the UCB1 index
+  std::uint64_t only_eligible{0};  // ... because one unit was eligible
+  std::uint64_t no_eligible{0};    // select() with nothing to choose
   // Eligible units whose name is no action, passed over for a learnt one.
   std::uint64_t unknown_units{0};
   // select() calls where no eligible unit was a learnt action (e.g. the
   // Navigational "stop" unit for (stop)): the first eligible unit is chosen.
   std::uint64_t unlearnt_choices{0};
   std::uint64_t unlearnt_rewards{0};  // rewards for such a unit (ignored)
-  std::uint64_t updates{0};         // table updates
-  std::uint64_t frozen_rewards{0};  // rewards ignored in frozen mode
-  std::uint64_t bad_states{0};      // states with a feature out of range or missing
-  std::uint64_t bad_units{0};       // rewards for a unit index out of range, or an action out of range
-  std::uint64_t bad_rewards{0};     // non-finite rewards (ignored)
+  std::uint64_t updates{0};           // table updates
+  std::uint64_t frozen_rewards{0};    // rewards ignored in frozen mode
+  std::uint64_t bad_states{0};        // states with a feature out of range or missing
+  std::uint64_t bad_units{0};    // rewards for a unit index out of range, or an action out of range
+  std::uint64_t bad_rewards{0};  // non-finite rewards (ignored)
 };
 
 // Outcome of save()/load(): `message` names the file(s) and what was wrong.
@@ -168,6 +168,8 @@ class TabularLearner : public cas::SmartSelector {
   TabularLearner(Algorithm algorithm, std::size_t table_count, const StateSpace& space,
                  const ActionSet& actions, const LearnerConfig& cfg) noexcept;
 
+  // Called after every choice (any reason), e.g. for SARSA's next action.
+  virtual void on_chosen(std::size_t, std::uint8_t) noexcept {}
   // Picks among eligible actions (at least two are eligible; never frozen).
   [[nodiscard]] virtual std::uint8_t choose(std::size_t state,
                                             const std::array<bool, kMaxActions>& eligible) noexcept;

@@ -41,8 +41,7 @@ class Sarsa final : public TabularLearner {
   // shows which action was taken in s'; when the next experience starts
   // elsewhere, the last action chosen in s' is used, else the greedy one.
   void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
-  [[nodiscard]] std::uint8_t choose(
-      std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
+  void on_chosen(std::size_t s, std::uint8_t a) noexcept override;
   void on_end_episode() noexcept override;
   void on_reset() noexcept override;
 
