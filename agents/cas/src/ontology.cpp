@@ -244,6 +244,58 @@ OntologyCheck check_proposition(TermView t) noexcept {
   return fail("unknown proposition");
 }
 
+OntologyCheck check_formula(TermView t) noexcept {
+  if (head_of(t) == "not") {
+    if (t.size() != 2) return fail("not takes one formula");
+    t = t.child(1);
+  }
+  const std::string_view h = head_of(t);
+  if (h == "done" || h == "feasible") {
+    return t.size() == 2 && check_action(t.child(1)).ok ? kOk
+                                                         : fail("done/feasible takes one known action");
+  }
+  return check_proposition(t);
+}
+
+OntologyCheck check_content(acl::Performative p, TermView content) noexcept {
+  using acl::Performative;
+  if (!content.valid()) return fail("empty content");
+  switch (p) {
+    case Performative::kRequest:
+    case Performative::kCancel:
+    case Performative::kAgree: return check_action(content);
+    case Performative::kRefuse:
+    case Performative::kFailure: {
+      TermView subject = content;
+      if (content.is_list() && content.first_child().is_list()) {
+        subject = content.first_child();
+        const TermView why = subject.next();
+        if (why.valid() && (why.kind() != TermKind::kString || why.next().valid())) {
+          return fail("the reason is one string after the subject");
+        }
+      }
+      if (head_of(subject) == "eval") {
+        return subject.size() == 2 && check_proposition(subject.child(1)).ok
+                   ? kOk
+                   : fail("eval takes one ontology proposition");
+      }
+      return check_action(subject);
+    }
+    case Performative::kInform:
+    case Performative::kInformIf:
+    case Performative::kInformRef: return check_formula(content);
+    case Performative::kQueryIf:
+    case Performative::kQueryRef: return check_proposition(content);
+    case Performative::kNotUnderstood:
+      return content.is_list() && content.size() == 2 && content.child(0).kind() == TermKind::kSymbol &&
+                     acl::parse_performative(content.child(0).text()).has_value() &&
+                     content.child(1).kind() == TermKind::kString
+                 ? kOk
+                 : fail("not-understood takes (performative \"reason\")");
+    default: return fail("performative outside the MARCA vocabulary");
+  }
+}
+
 namespace {
 
 TermStatus name(TermWriter& w, std::string_view n, bool as_symbol) noexcept {

@@ -166,6 +166,66 @@ TEST(Ontology, PlaceHierarchyAtPatternsAndFunctionalHeads) {
   EXPECT_FALSE(same_key(pose("p1", 1, 2, 0, true).root(), pose("p2", 1, 2, 0, true).root()));
 }
 
+TEST(Ontology, ContentChecksPerPerformativeForTools) {
+  const TermSlot go = go_to("p1", true);
+  const TermSlot refused = term([](TermWriter& w) {
+    (void)w.open();
+    (void)write_go_to(w, "p1", true);
+    (void)w.string("busy");
+    (void)w.close();
+    return w.finish();
+  });
+  const TermSlot eval_failed = term([](TermWriter& w) {
+    (void)w.open();
+    (void)w.open();
+    (void)w.symbol("eval");
+    (void)w.open();
+    (void)w.symbol("pose");
+    (void)w.symbol("p1");
+    (void)w.close();
+    (void)w.close();
+    (void)w.string("cannot evaluate");
+    (void)w.close();
+    return w.finish();
+  });
+  const TermSlot done = list("done", [](TermWriter& w) { (void)write_go_to(w, "p1", true); });
+  const TermSlot not_open = list("not", [](TermWriter& w) { (void)write_door_state(w, "door-3", "open"); });
+  const TermSlot nu = list("request", [](TermWriter& w) { (void)w.string("unknown action"); });
+  const TermSlot resume_done = list("done", [](TermWriter& w) {
+    (void)w.open();
+    (void)w.symbol("resume");
+    (void)w.close();
+  });
+  EXPECT_TRUE(check_content(Performative::kRequest, go.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kCancel, go.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kAgree, go.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kRefuse, refused.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kRefuse, go.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kFailure, eval_failed.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kInform, done.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kInform, not_open.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kInform, resume_done.root()).ok);
+  EXPECT_TRUE(check_content(Performative::kInform, pattern("alert", "collision").root()).ok);
+  EXPECT_TRUE(check_content(Performative::kQueryIf, at("robot", "Ana's office").root()).ok);
+  EXPECT_TRUE(check_content(Performative::kQueryRef, pattern("at", "robot").root()).ok);
+  EXPECT_TRUE(check_content(Performative::kNotUnderstood, nu.root()).ok);
+  EXPECT_EQ(check_content(Performative::kRequest, done.root()).reason, "unknown action");
+  EXPECT_EQ(check_content(Performative::kQueryRef, go.root()).reason, "unknown proposition");
+  EXPECT_EQ(check_content(Performative::kCfp, go.root()).reason, "performative outside the MARCA vocabulary");
+  EXPECT_EQ(check_content(Performative::kInform, acl::TermView{}).reason, "empty content");
+  EXPECT_FALSE(check_content(Performative::kNotUnderstood, go.root()).ok);
+  const TermSlot two_reasons = term([](TermWriter& w) {
+    (void)w.open();
+    (void)write_go_to(w, "p1", true);
+    (void)w.string("a");
+    (void)w.string("b");
+    (void)w.close();
+    return w.finish();
+  });
+  EXPECT_EQ(check_content(Performative::kFailure, two_reasons.root()).reason,
+            "the reason is one string after the subject");
+}
+
 // ---- functional beliefs ----
 
 struct Told : ::testing::Test {

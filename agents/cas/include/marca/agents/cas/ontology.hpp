@@ -9,6 +9,7 @@
 #include <optional>
 #include <string_view>
 
+#include "marca/acl/performative.hpp"
 #include "marca/acl/term.hpp"
 #include "marca/agents/cas/fact.hpp"
 
@@ -89,6 +90,16 @@ inline constexpr std::array<FunctionalHead, 5> kFunctionalHeads{{
 // Shape check: known head, right number and kinds of arguments.
 [[nodiscard]] OntologyCheck check_action(acl::TermView t) noexcept;
 [[nodiscard]] OntologyCheck check_proposition(acl::TermView t) noexcept;
+// A formula as inform carries it: a proposition, (done a), (feasible a), or
+// (not <one of those>).
+[[nodiscard]] OntologyCheck check_formula(acl::TermView t) noexcept;
+// What a CAS bridge would accept as the content of `p`, without interning
+// anything: for tools (sniffers, acl.log notes, codec-level validation).
+// request/cancel/agree: an action; refuse/failure: the action or an (eval β),
+// alone or as (subject "reason"); inform*: a formula; query-ref/-if: a
+// proposition; not-understood: (<performative> "reason"). Terms for the
+// Sentry's and Plan Sequencer's filters pass (they are in the ontology).
+[[nodiscard]] OntologyCheck check_content(acl::Performative p, acl::TermView content) noexcept;
 // A place or door name: a string or a symbol.
 [[nodiscard]] bool is_name(acl::TermView t) noexcept;
 // Integer or float as double.
