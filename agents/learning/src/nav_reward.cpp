@@ -28,7 +28,9 @@ double nav_effort_per_s(NavAction a) noexcept {
 NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
   NavRewardTerms t{};
   const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, kMaxRewardDtS) : 0.0;
-  t.energy = kRewardEnergyPerLevelPerS * (level(in.robot_energy) + level(in.human_energy)) * dt;
+  const double deficit = (2.0 - level(in.robot_energy)) + (2.0 - level(in.human_energy));
+  t.energy = -kEnergyDeficitPerLevelPerS * deficit * dt;
+  t.time = -kTimeCostPerS * dt;
   t.effort = -nav_effort_per_s(in.action) * dt;
   const double cap_m = kMaxProgressSpeedMps * dt;
   const double progress =

@@ -105,6 +105,27 @@ TEST(NavReward, CollisionIsStronglyNegative) {
   EXPECT_GT(nav_reward(in), clean - kPenaltyCollision);
 }
 
+TEST(NavReward, StandingStillNeverPays) {
+  // Whatever the unit and energies, a period without progress, arrival or
+  // safety event is worth at most 0, and strictly less the longer it lasts.
+  for (NavAction a : {NavAction::kHuman, NavAction::kDeliberative, NavAction::kReactive}) {
+    for (std::uint8_t re = 0; re <= 2; ++re) {
+      for (std::uint8_t he = 0; he <= 2; ++he) {
+        NavRewardInputs in = base();
+        in.action = a;
+        in.robot_energy = re;
+        in.human_energy = he;
+        in.progress_m = 0.0;
+        in.dt_s = 1.0;
+        const double one = nav_reward(in);
+        in.dt_s = 2.0;
+        EXPECT_LT(one, 0.0);
+        EXPECT_LT(nav_reward(in), one);
+      }
+    }
+  }
+}
+
 TEST(NavReward, ScalesWithThePeriodNotTheCallCount) {
   // Two 0.5 s periods pay what one 1 s period pays.
   NavRewardInputs half = base();
@@ -126,13 +147,15 @@ TEST(NavReward, BadNumbersAreBounded) {
   const NavRewardTerms t = nav_reward_terms(in);
   EXPECT_TRUE(std::isfinite(t.total()));
   EXPECT_DOUBLE_EQ(t.energy, 0.0);  // dt 0
+  EXPECT_DOUBLE_EQ(t.time, 0.0);
   EXPECT_DOUBLE_EQ(t.progress, 0.0);
   EXPECT_DOUBLE_EQ(t.safety, 0.0);
   in = base();
   in.dt_s = 1e9;
   in.progress_m = 1e9;
   const NavRewardTerms big = nav_reward_terms(in);
-  EXPECT_LE(big.energy, kRewardEnergyPerLevelPerS * 4.0 * kMaxRewardDtS + 1e-9);
+  EXPECT_GE(big.energy, -kEnergyDeficitPerLevelPerS * 4.0 * kMaxRewardDtS - 1e-9);
+  EXPECT_GE(big.time, -kTimeCostPerS * kMaxRewardDtS - 1e-9);
   EXPECT_LE(big.progress, kRewardPerProgressM * kMaxProgressSpeedMps * kMaxRewardDtS + 1e-9);
   // An out-of-range energy level reads as low.
   in = base();

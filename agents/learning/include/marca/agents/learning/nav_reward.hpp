@@ -3,7 +3,8 @@
 // DELIBERATIVE between), plus route progress, arrival and safety terms. A pure
 // function of one reselection period's facts; docs/learning.md gives every
 // constant and why. Rate terms scale with dt_s, so an episode's sum does not
-// depend on the reselect period.
+// depend on the reselect period; every rate term is <= 0, so time passing
+// never pays by itself (a stalled chair must not out-earn a moving one).
 #pragma once
 
 #include <cstdint>
@@ -24,8 +25,11 @@ struct NavRewardInputs {
   bool sentry_stop{false};                 // the Sentry's reflex stopped the chair in this period
 };
 
-// Reward per second per energy level (RE and HE each 0..2).
-inline constexpr double kRewardEnergyPerLevelPerS = 0.5;
+// Cost per second per energy level below high (RE and HE each 0..2): full
+// energy costs nothing, both low costs 4 levels' worth.
+inline constexpr double kEnergyDeficitPerLevelPerS = 0.5;
+// Cost of every second on the route (an episode's sum rewards being quick).
+inline constexpr double kTimeCostPerS = 0.5;
 // Interaction effort per second the unit drives.
 inline constexpr double kEffortHumanPerS = 2.0;
 inline constexpr double kEffortDeliberativePerS = 0.5;
@@ -45,13 +49,14 @@ inline constexpr double kPenaltyCollision = 500.0;
 inline constexpr double kMaxRewardDtS = 5.0;
 
 struct NavRewardTerms {
-  double energy{0.0};
+  double energy{0.0};  // <= 0: the energy deficit
+  double time{0.0};    // <= 0
   double effort{0.0};  // <= 0
   double progress{0.0};
   double arrival{0.0};
   double safety{0.0};  // <= 0: near miss, reflex stop, collision
   [[nodiscard]] double total() const noexcept {
-    return energy + effort + progress + arrival + safety;
+    return energy + time + effort + progress + arrival + safety;
   }
 };
 
