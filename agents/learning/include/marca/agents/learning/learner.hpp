@@ -152,7 +152,8 @@ class TabularLearner : public cas::SmartSelector {
   // ---- modes ----
   void set_frozen(bool frozen) noexcept { cfg_.frozen = frozen; }
   [[nodiscard]] bool frozen() const noexcept { return cfg_.frozen; }
-  // The default table (prior or zeros), visits, epsilon and pending state cleared.
+  // Back to the start: the default table (prior or zeros), no visits, epsilon0,
+  // the seed, zero counters, nothing pending (the sequence number is kept).
   void reset() noexcept;
 
   // ---- persistence (not real-time: file I/O, may allocate) ----
