@@ -419,7 +419,7 @@ class SvgWriter {
     double labels = 0.0;
     if (!wanted.empty()) {
       std::sort(wanted.begin(), wanted.end());
-      labels = wanted[(wanted.size() - 1) * 9 / 10];
+      labels = wanted[std::min(wanted.size() - 1, wanted.size() * 9 / 10)];
     }
     col_ = std::clamp(std::max(longest + 40.0, labels), 210.0, 330.0);
     note_max_ = std::round(col_ * 1.35);
@@ -632,6 +632,11 @@ class SvgWriter {
                num(rx - dir * 2.0) + "\" y2=\"" + num(arrow_y) + "\" stroke=\"" + st.colour +
                "\" stroke-width=\"1.4\"" + dash + "/>";
         arrow_head(out, rx, arrow_y, dir, st);
+      }
+      if (to.size() > 1) {
+        // Several arrows leave this lifeline: a dot marks where they start.
+        out += "<circle cx=\"" + num(sx) + "\" cy=\"" + num(arrow_y) + "\" r=\"3\" fill=\"" +
+               st.colour + "\"/>";
       }
       const double nx = lifeline_x(nearest);
       out += label_el((sx + nx) / 2.0, arrow_y - 6.0, "middle", e, st, std::fabs(nx - sx) - 14.0);
