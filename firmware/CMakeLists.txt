@@ -10,6 +10,7 @@ foreach(sub core fw simrun)
     add_subdirectory(${sub})
   endif()
 endforeach()
+add_subdirectory(seqdiag)  # acl.log sequence diagrams, for `marca seqdiag`
 
 add_executable(marca
   marca/main.cpp
@@ -19,6 +20,8 @@ add_executable(marca
   marca/cmd_sniff.cpp
   marca/cmd_bus_load.cpp
 )
+target_sources(marca PRIVATE marca/cmd_seqdiag.cpp)
+target_link_libraries(marca PRIVATE marca::seqdiag)
 # `marca sim` exists only where the simulator is built (not in the chair build).
 if(TARGET marca::sim_runner)
   target_sources(marca PRIVATE marca/cmd_sim.cpp)

@@ -4,6 +4,10 @@
 
 #include "command.hpp"
 
+namespace marca::cli {
+void add_seqdiag_command(CLI::App& app, Context& ctx);  // cmd_seqdiag.cpp
+}  // namespace marca::cli
+
 int main(int argc, char** argv) {
   CLI::App app{
       "marca: host tools for the MARCA robotic-wheelchair controller.\n"
@@ -17,6 +21,7 @@ int main(int argc, char** argv) {
   marca::cli::add_rt_latency_command(app, ctx);
   marca::cli::add_sniff_command(app, ctx);
   marca::cli::add_bus_load_command(app, ctx);
+  marca::cli::add_seqdiag_command(app, ctx);
 #if defined(MARCA_HAVE_SIM)
   marca::cli::add_sim_command(app, ctx);
 #endif
