@@ -33,3 +33,9 @@ if(TARGET marca-fw AND NOT MARCA_FAST_TESTS_ONLY)
             ${CMAKE_CURRENT_BINARY_DIR}/uml_work 240)
   set_tests_properties(MarcaFwUml PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "uml")
 endif()
+
+# acl.log sequence diagrams (marca::seqdiag, marca seqdiag).
+add_subdirectory(seqdiag)
+
+# `marca experiment` (marca::experiment).
+add_subdirectory(experiment)
