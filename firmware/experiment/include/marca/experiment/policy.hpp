@@ -1,0 +1,41 @@
+// The policies the experiment compares, behind one interface: a Smart
+// Selector for the Navigational Agent plus, for learners, a read of the
+// learnt values (Fig 7) and the train / evaluate switch. The learners are
+// marca::learning's (one per seed and policy, seeded by the seed); the
+// intuitive rule is cas::intuitive_navigation_rule and learns nothing.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "marca/agents/cas/selector.hpp"
+
+namespace marca::experiment {
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  [[nodiscard]] virtual agents::cas::SmartSelector& selector() noexcept = 0;
+  [[nodiscard]] virtual bool learns() const noexcept = 0;
+  // The learnt value of (state index of kNavStateSpace, action in the paper's
+  // order HUMAN, DELIBERATIVE, REACTIVE); 0 for a policy that does not learn.
+  [[nodiscard]] virtual double q(std::size_t state, std::size_t action) const noexcept = 0;
+  // Evaluation episodes: greedy choices, no updates.
+  virtual void set_evaluation(bool on) noexcept = 0;
+  // After every episode (SARSA closes its pending transition).
+  virtual void end_episode() noexcept = 0;
+};
+
+// "q-learning", "sarsa", "double-q", "ucb" (marca::learning with the
+// Navigational defaults and the seed mixed into the learner's PRNG) or
+// "intuitive". Null with `error` for another name.
+[[nodiscard]] std::unique_ptr<Policy> make_policy(std::string_view name, std::uint64_t seed, std::string& error);
+
+using PolicyFactory =
+    std::function<std::unique_ptr<Policy>(std::string_view name, std::uint64_t seed, std::string& error)>;
+
+}  // namespace marca::experiment

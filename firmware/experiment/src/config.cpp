@@ -1,0 +1,230 @@
+// The experiment's configuration and command line (config.hpp).
+#include "marca/experiment/config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+#include "marca/agents/learning/nav.hpp"
+
+namespace marca::experiment {
+
+namespace {
+
+bool parse_size(std::string_view text, std::size_t& out) {
+  if (text.empty()) return false;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  auto [p, ec] = std::from_chars(b, e, out);
+  return ec == std::errc{} && p == e;
+}
+
+std::string trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return std::string(s);
+}
+
+const char* level_name(std::uint8_t v) {
+  switch (v) {
+    case 0: return "low";
+    case 1: return "medium";
+    case 2: return "high";
+    default: return "?";
+  }
+}
+
+bool parse_one_state(std::string_view text, NavState& out, std::string& error) {
+  static constexpr std::array<std::uint8_t, 5> kCard{2, 2, 2, 3, 3};
+  static constexpr std::array<const char*, 5> kName{"O", "LM", "CO", "RE", "HE"};
+  std::size_t k = 0;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= text.size(); ++i) {
+    if (i < text.size() && text[i] != ',') continue;
+    if (k == 5) {
+      error = "\"" + std::string(text) + "\": more than five factors (O,LM,CO,RE,HE)";
+      return false;
+    }
+    std::size_t v = 0;
+    if (!parse_size(trim(text.substr(start, i - start)), v) || v >= kCard[k]) {
+      error = "\"" + std::string(text) + "\": factor " + kName[k] + " must be 0.." + std::to_string(kCard[k] - 1U) +
+              " (O, LM, CO: 0 no, 1 yes; RE, HE: 0 low, 1 medium, 2 high)";
+      return false;
+    }
+    out[k++] = static_cast<std::uint8_t>(v);
+    start = i + 1;
+  }
+  if (k != 5) {
+    error = "\"" + std::string(text) + "\": expected five factors O,LM,CO,RE,HE";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool known_policy(std::string_view name) noexcept {
+  return std::find(kPolicyNames.begin(), kPolicyNames.end(), name) != kPolicyNames.end();
+}
+
+std::string policy_key(std::string_view name) {
+  std::string k(name);
+  std::replace(k.begin(), k.end(), '-', '_');
+  return k;
+}
+
+bool parse_shard(std::string_view text, Shard& out, std::string& error) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string_view::npos) {
+    error = "--shard " + std::string(text) + ": expected I/M (shard index I of M shards, 0 <= I < M)";
+    return false;
+  }
+  std::size_t i = 0;
+  std::size_t m = 0;
+  if (!parse_size(text.substr(0, slash), i) || !parse_size(text.substr(slash + 1), m)) {
+    error = "--shard " + std::string(text) + ": I and M must be non-negative integers (I/M)";
+    return false;
+  }
+  if (m == 0) {
+    error = "--shard " + std::string(text) + ": count must be >= 1";
+    return false;
+  }
+  if (i >= m) {
+    error = "--shard " + std::string(text) + ": index must be < count";
+    return false;
+  }
+  out = {i, m};
+  return true;
+}
+
+std::vector<std::uint64_t> shard_seeds(std::uint64_t first_seed, std::size_t seeds, Shard shard) {
+  std::vector<std::uint64_t> out;
+  if (shard.count == 0) return out;
+  for (std::size_t p = shard.index; p < seeds; p += shard.count) out.push_back(first_seed + p);
+  return out;
+}
+
+std::string format_state(const NavState& s) {
+  return "O=" + std::to_string(s[0]) + " LM=" + std::to_string(s[1]) + " CO=" + std::to_string(s[2]) +
+         " RE=" + level_name(s[3]) + " HE=" + level_name(s[4]);
+}
+
+std::string format_state_arg(const NavState& s) {
+  std::string out;
+  for (std::size_t k = 0; k < s.size(); ++k) out += (k ? "," : "") + std::to_string(s[k]);
+  return out;
+}
+
+bool parse_fig7_states(std::string_view text, std::array<NavState, 2>& out, std::string& error) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string_view::npos || text.find('/', slash + 1) != std::string_view::npos) {
+    error = "--fig7-states " + std::string(text) + ": expected two states O,LM,CO,RE,HE/O,LM,CO,RE,HE";
+    return false;
+  }
+  std::array<NavState, 2> st{};
+  if (!parse_one_state(text.substr(0, slash), st[0], error) || !parse_one_state(text.substr(slash + 1), st[1], error)) {
+    error = "--fig7-states " + error;
+    return false;
+  }
+  if (st[0] == st[1]) {
+    error = "--fig7-states " + std::string(text) + ": the two states must differ";
+    return false;
+  }
+  out = st;
+  return true;
+}
+
+std::size_t nav_state_index(const NavState& s) noexcept {
+  agents::cas::SelectorState st;
+  st.count = 5;
+  for (std::size_t k = 0; k < 5; ++k) st.features[k] = s[k];
+  return agents::learning::kNavStateSpace.index(st).index;
+}
+
+std::optional<std::string> validate(const ExperimentConfig& c) {
+  if (c.episodes == 0 || c.episodes > 1'000'000) return "--episodes must be in 1..1000000";
+  if (c.seeds == 0 || c.seeds > 100'000) return "--seeds must be in 1..100000";
+  if (c.eval_episodes > 1'000'000) return "--eval-episodes must be in 0..1000000";
+  if (c.jobs == 0 || c.jobs > 256) return "--jobs must be in 1..256";
+  if (c.shard.count == 0 || c.shard.index >= c.shard.count) return "--shard: index must be < count";
+  if (c.shard.count > c.seeds) {
+    return "--shard " + std::to_string(c.shard.index) + "/" + std::to_string(c.shard.count) +
+           ": more shards than seeds (" + std::to_string(c.seeds) + "): some shards would run nothing";
+  }
+  if (!(c.max_episode_s >= 5.0) || c.max_episode_s > 3600.0 || !std::isfinite(c.max_episode_s)) {
+    return "--max-episode-s must be in 5..3600";
+  }
+  if (c.policies.empty()) return "--policies: at least one policy";
+  for (std::size_t i = 0; i < c.policies.size(); ++i) {
+    if (!known_policy(c.policies[i])) {
+      return "--policies: unknown policy \"" + c.policies[i] +
+             "\" (known: q-learning, intuitive, sarsa, double-q, ucb)";
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (c.policies[j] == c.policies[i]) return "--policies: \"" + c.policies[i] + "\" is listed twice";
+    }
+  }
+  if (c.first_seed > UINT64_MAX - c.seeds) return "--first-seed: the seeds would wrap around";
+  if (c.out_dir.empty()) return "--out must not be empty";
+  return std::nullopt;
+}
+
+CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
+  ExperimentConfig& c = a.cfg;
+  sub.add_option("--episodes", c.episodes, "Training episodes per seed and policy (default 100)");
+  sub.add_option("--seeds", c.seeds, "Number of seeds (independent learners), default 30");
+  sub.add_option("--first-seed", c.first_seed, "The first seed (default 1; seeds are consecutive)");
+  sub.add_option("--world", c.worlds,
+                 "Scenario file(s) the episodes' worlds vary from (default: sim/scenarios/default.yaml, "
+                 "critical_door.yaml, local_minimum.yaml, person_crossing.yaml)")
+      ->expected(1, -1);
+  sub.add_option("--out", c.out_dir, "Output folder (default out/experiment)");
+  sub.add_option("--shard", a.shard_text, "Run shard I of M (seeds split round-robin), e.g. 0/4");
+  sub.add_option("--policies", a.policies_text,
+                 "Comma-separated policies: q-learning,intuitive[,sarsa,double-q,ucb] (default q-learning,intuitive)");
+  sub.add_option("--eval-episodes", c.eval_episodes,
+                 "Greedy, frozen episodes per seed after training; the headline numbers use them (default 10; "
+                 "0: the training episodes)");
+  sub.add_option("--jobs", c.jobs, "Episodes run in parallel (one thread per seed and policy chain), default 1");
+  sub.add_option("--max-episode-s", c.max_episode_s, "Simulated seconds an episode may last (default 150)");
+  sub.add_option("--fig7-states", a.fig7_text,
+                 "The two Fig 7 states, O,LM,CO,RE,HE/O,LM,CO,RE,HE (default 0,0,1,2,2/0,0,1,0,2)");
+  sub.add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
+  sub.add_flag("--quiet", c.quiet, "No progress on stderr");
+  sub.add_flag("--require-pass", c.require_pass, "Exit 1 when a goal check fails");
+  sub.add_option("--merge", a.merge_dirs, "Merge the shard files of these folders into --out (same as 'merge')")
+      ->expected(1, -1);
+  CLI::App* merge = sub.add_subcommand("merge", "Combine shard-I-of-M.json files into results.json and the plots");
+  merge->add_option("dirs", a.merge_dirs, "Folders holding shard-*.json files")->required()->expected(1, -1);
+  merge->add_option("--out", c.out_dir, "Output folder")->required();
+  merge->add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
+  merge->add_flag("--require-pass", c.require_pass, "Exit 1 when a goal check fails");
+  return merge;
+}
+
+std::optional<std::string> finish_cli(CliArgs& a) {
+  ExperimentConfig& c = a.cfg;
+  std::string err;
+  if (!a.shard_text.empty() && !parse_shard(a.shard_text, c.shard, err)) return err;
+  if (!a.policies_text.empty()) {
+    c.policies.clear();
+    std::size_t start = 0;
+    for (std::size_t i = 0; i <= a.policies_text.size(); ++i) {
+      if (i < a.policies_text.size() && a.policies_text[i] != ',') continue;
+      const std::string name = trim(std::string_view(a.policies_text).substr(start, i - start));
+      if (name.empty()) return "--policies " + a.policies_text + ": empty policy name";
+      c.policies.push_back(name);
+      start = i + 1;
+    }
+  }
+  if (!a.fig7_text.empty() && !parse_fig7_states(a.fig7_text, c.fig7_states, err)) return err;
+  c.plot = !a.no_plot;
+  if (!a.merge_dirs.empty()) {
+    a.merge = true;
+    if (c.out_dir.empty()) return "merge: --out must not be empty";
+    return std::nullopt;
+  }
+  return validate(c);
+}
+
+}  // namespace marca::experiment

@@ -1,0 +1,50 @@
+// SimEpisodeRunner: one episode = one lockstep simulated mission (episode.hpp).
+#include "marca/experiment/episode.hpp"
+
+#include "marca/simrun/mission.hpp"
+
+namespace marca::experiment {
+
+EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::SmartSelector& selector) {
+  EpisodeOutcome out;
+  const WorldVariant v = gen_.generate(spec.seed, spec.episode, max_episode_s_);
+  out.variant = v.describe();
+  if (v.world >= gen_.paths().size()) {
+    out.error = "no worlds loaded";
+    return out;
+  }
+  simrun::MissionOptions o;
+  o.scenario_path = gen_.paths()[v.world];
+  o.seed = v.mission_seed;
+  o.duration_s = v.duration_s;
+  o.quiet = true;
+  o.progress = false;
+  o.plot = false;
+  o.write_files = false;
+  o.nav_selector = &selector;
+  o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
+  const simrun::MissionResult r = simrun::run_mission(o);
+  if (r.exit_code != 0) {
+    out.error = "episode " + std::to_string(spec.episode) + " of seed " + std::to_string(spec.seed) + " (" +
+                std::string(spec.policy) + ", " + out.variant + "): " + r.error;
+    return out;
+  }
+  const simrun::MissionSummary& s = r.summary;
+  out.ok = true;
+  out.reward = s.total_reward;
+  out.collisions = s.collisions;
+  out.arrived = s.arrived;
+  out.human_interventions = s.human_interventions;
+  out.sim_time_s = s.sim_time_s;
+  out.wall_time_s = s.wall_time_s;
+  out.decisions = s.decisions;
+  for (const auto& [name, n] : s.unit_choices) {
+    for (std::size_t k = 0; k < kNavUnits.size(); ++k) {
+      if (name == kNavUnits[k]) out.unit_choices[k] += n;
+    }
+  }
+  out.stop_reason = s.stop_reason;
+  return out;
+}
+
+}  // namespace marca::experiment

@@ -1,0 +1,147 @@
+// The experiment's command line and configuration: every bad argument gets a
+// message naming it; the shard split covers every seed exactly once.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "marca/experiment/config.hpp"
+
+namespace marca::experiment {
+namespace {
+
+// Parses `argv` as `marca experiment ...` would; returns the error or "".
+std::string parse(std::vector<std::string> argv, CliArgs& a) {
+  CLI::App app;
+  auto* sub = app.add_subcommand("experiment");
+  (void)add_cli_options(*sub, a);
+  argv.insert(argv.begin(), "experiment");
+  std::vector<std::string> rev(argv.rbegin(), argv.rend());
+  try {
+    app.parse(rev);
+  } catch (const CLI::ParseError& e) {
+    return std::string("cli: ") + e.what();
+  }
+  if (auto e = finish_cli(a)) return *e;
+  return "";
+}
+
+TEST(ExperimentArgs, DefaultsAreValid) {
+  CliArgs a;
+  EXPECT_EQ(parse({}, a), "");
+  EXPECT_EQ(a.cfg.episodes, 100U);
+  EXPECT_EQ(a.cfg.seeds, 30U);
+  EXPECT_EQ(a.cfg.policies, (std::vector<std::string>{"q-learning", "intuitive"}));
+  EXPECT_EQ(a.cfg.shard, (Shard{0, 1}));
+  EXPECT_FALSE(a.merge);
+}
+
+TEST(ExperimentArgs, FullCommandLine) {
+  CliArgs a;
+  ASSERT_EQ(parse({"--episodes", "7", "--seeds", "5", "--shard", "1/3", "--policies", "q-learning, intuitive,sarsa",
+                   "--eval-episodes", "2", "--jobs", "2", "--out", "/tmp/x", "--world", "a.yaml", "b.yaml",
+                   "--fig7-states", "0,0,1,2,2/0,0,1,0,1", "--no-plot"},
+                  a),
+            "");
+  EXPECT_EQ(a.cfg.episodes, 7U);
+  EXPECT_EQ(a.cfg.shard, (Shard{1, 3}));
+  EXPECT_EQ(a.cfg.policies, (std::vector<std::string>{"q-learning", "intuitive", "sarsa"}));
+  EXPECT_EQ(a.cfg.worlds, (std::vector<std::string>{"a.yaml", "b.yaml"}));
+  EXPECT_EQ(a.cfg.fig7_states[1], (NavState{0, 0, 1, 0, 1}));
+  EXPECT_FALSE(a.cfg.plot);
+}
+
+TEST(ExperimentArgs, ShardErrorsSayWhatIsWrong) {
+  struct Case {
+    const char* text;
+    const char* message;
+  };
+  for (const Case& c : {Case{"3/2", "--shard 3/2: index must be < count"},
+                        Case{"2/2", "--shard 2/2: index must be < count"},
+                        Case{"0/0", "--shard 0/0: count must be >= 1"},
+                        Case{"1", "expected I/M"},
+                        Case{"a/2", "non-negative integers"},
+                        Case{"-1/2", "non-negative integers"},
+                        Case{"1/2/3", "non-negative integers"}}) {
+    CliArgs a;
+    const std::string e = parse({"--shard", c.text}, a);
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.text << " -> " << e;
+  }
+}
+
+TEST(ExperimentArgs, RangeAndNameErrors) {
+  struct Case {
+    std::vector<std::string> argv;
+    const char* message;
+  };
+  const std::vector<Case> cases{
+      {{"--episodes", "0"}, "--episodes must be in 1..1000000"},
+      {{"--seeds", "0"}, "--seeds must be in 1..100000"},
+      {{"--jobs", "0"}, "--jobs must be in 1..256"},
+      {{"--policies", "q-learning,magic"}, "unknown policy \"magic\""},
+      {{"--policies", "q-learning,,intuitive"}, "empty policy name"},
+      {{"--policies", "intuitive,intuitive"}, "\"intuitive\" is listed twice"},
+      {{"--seeds", "2", "--shard", "0/3"}, "more shards than seeds"},
+      {{"--max-episode-s", "1"}, "--max-episode-s must be in 5..3600"},
+      {{"--fig7-states", "0,0,1,2,2"}, "expected two states"},
+      {{"--fig7-states", "0,0,1,3,2/0,0,1,0,2"}, "factor RE must be 0..2"},
+      {{"--fig7-states", "0,0,1,2/0,0,1,0,2"}, "expected five factors"},
+      {{"--fig7-states", "0,0,1,2,2/0,0,1,2,2"}, "must differ"},
+      {{"--episodes", "abc"}, "cli:"},
+      {{"--episodes", "-3"}, "--episodes"},
+      {{"--bogus"}, "cli:"},
+  };
+  for (const Case& c : cases) {
+    CliArgs a;
+    const std::string e = parse(c.argv, a);
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.argv.front() << " -> \"" << e << "\"";
+  }
+}
+
+TEST(ExperimentArgs, MergeSubcommandAndFlag) {
+  {
+    CliArgs a;
+    ASSERT_EQ(parse({"merge", "d1", "d2", "--out", "o"}, a), "");
+    EXPECT_TRUE(a.merge);
+    EXPECT_EQ(a.merge_dirs, (std::vector<std::string>{"d1", "d2"}));
+    EXPECT_EQ(a.cfg.out_dir, "o");
+  }
+  {
+    CliArgs a;
+    ASSERT_EQ(parse({"--merge", "d1", "--out", "o"}, a), "");
+    EXPECT_TRUE(a.merge);
+  }
+  {
+    CliArgs a;  // merge without --out
+    EXPECT_NE(parse({"merge", "d1"}, a).find("cli:"), std::string::npos);
+  }
+}
+
+TEST(ExperimentShards, EverySeedExactlyOnce) {
+  for (std::size_t seeds : {1U, 2U, 7U, 30U, 31U}) {
+    for (std::size_t m = 1; m <= std::min<std::size_t>(seeds, 8); ++m) {
+      std::multiset<std::uint64_t> all;
+      std::size_t smallest = seeds, largest = 0;
+      for (std::size_t i = 0; i < m; ++i) {
+        const auto s = shard_seeds(100, seeds, Shard{i, m});
+        all.insert(s.begin(), s.end());
+        smallest = std::min(smallest, s.size());
+        largest = std::max(largest, s.size());
+      }
+      ASSERT_EQ(all.size(), seeds);
+      for (std::uint64_t s = 100; s < 100 + seeds; ++s) EXPECT_EQ(all.count(s), 1U) << seeds << " " << m;
+      EXPECT_LE(largest - smallest, 1U);  // round-robin keeps shards balanced
+    }
+  }
+}
+
+TEST(ExperimentStates, IndexAndText) {
+  EXPECT_EQ(nav_state_index(NavState{0, 0, 0, 0, 0}), 0U);
+  EXPECT_EQ(nav_state_index(NavState{1, 1, 1, 2, 2}), 71U);
+  EXPECT_EQ(nav_state_index(NavState{0, 0, 1, 2, 2}), 9U + 8U);
+  EXPECT_EQ(format_state(NavState{0, 0, 1, 0, 2}), "O=0 LM=0 CO=1 RE=low HE=high");
+  EXPECT_EQ(policy_key("double-q"), "double_q");
+}
+
+}  // namespace
+}  // namespace marca::experiment

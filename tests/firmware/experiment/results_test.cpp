@@ -1,0 +1,289 @@
+// The harness on the fake episode runner: the merge of shards equals the
+// unsharded run (in memory and as files), --jobs does not change results,
+// results.json has its schema, merge refuses incomplete or mixed shards, and
+// the goal checks read the numbers honestly.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fake_runner.hpp"
+#include "marca/experiment/app.hpp"
+#include "marca/experiment/experiment.hpp"
+
+namespace marca::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+ExperimentConfig small_config() {
+  ExperimentConfig c;
+  c.episodes = 40;
+  c.eval_episodes = 5;
+  c.seeds = 7;
+  c.first_seed = 11;
+  c.policies = {"q-learning", "intuitive", "sarsa"};
+  c.plot = false;
+  c.quiet = true;
+  return c;
+}
+
+ShardFile run_one(ExperimentConfig c) {
+  testing::FakeRunner runner;
+  ShardFile s;
+  std::string err;
+  EXPECT_TRUE(run_shard(c, runner, &make_policy, {}, s, err)) << err;
+  return s;
+}
+
+ShardFile round_trip(const ShardFile& s) {
+  const std::string text = shard_to_json(s).dump();
+  ShardFile back;
+  std::string err;
+  EXPECT_TRUE(shard_from_json(json::parse(text), back, err)) << err;
+  return back;
+}
+
+json results_of(const std::vector<ShardFile>& shards) {
+  json r;
+  std::string err;
+  EXPECT_TRUE(build_results(shards, r, err)) << err;
+  return r;
+}
+
+std::string tmp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("marca_experiment_test_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(ExperimentMerge, ShardsEqualTheUnshardedRun) {
+  const json whole = results_of({round_trip(run_one(small_config()))});
+  std::vector<ShardFile> parts;
+  for (std::size_t i = 0; i < 3; ++i) {
+    ExperimentConfig c = small_config();
+    c.shard = Shard{i, 3};
+    c.jobs = 2;
+    parts.push_back(round_trip(run_one(c)));
+  }
+  // Shard order must not matter either.
+  std::swap(parts[0], parts[2]);
+  const json merged = results_of(parts);
+  EXPECT_EQ(merged.dump(), whole.dump());
+}
+
+TEST(ExperimentMerge, JobsDoNotChangeResults) {
+  ExperimentConfig c = small_config();
+  const json one = results_of({run_one(c)});
+  c.jobs = 4;
+  EXPECT_EQ(results_of({run_one(c)}).dump(), one.dump());
+}
+
+TEST(ExperimentMerge, FilesOfShardsMergeToTheSameResultsJson) {
+  const std::string whole = tmp_dir("whole");
+  {
+    ExperimentConfig c = small_config();
+    c.out_dir = whole;
+    testing::FakeRunner runner;
+    ASSERT_EQ(run_experiment(c, runner, &make_policy), 0);
+  }
+  ASSERT_TRUE(fs::exists(whole + "/results.json"));
+  ASSERT_TRUE(fs::exists(whole + "/shard-0-of-1.json"));
+  std::vector<std::string> dirs;
+  for (std::size_t i = 0; i < 2; ++i) {
+    ExperimentConfig c = small_config();
+    c.shard = Shard{i, 2};
+    c.out_dir = tmp_dir("part" + std::to_string(i));
+    testing::FakeRunner runner;
+    ASSERT_EQ(run_experiment(c, runner, &make_policy), 0);
+    EXPECT_TRUE(fs::exists(c.out_dir + "/shard-" + std::to_string(i) + "-of-2.json"));
+    EXPECT_FALSE(fs::exists(c.out_dir + "/results.json"));  // a part is not the experiment
+    dirs.push_back(c.out_dir);
+  }
+  ExperimentConfig out;
+  out.out_dir = tmp_dir("merged");
+  out.plot = false;
+  ASSERT_EQ(run_merge(dirs, out), 0);
+  EXPECT_EQ(slurp(out.out_dir + "/results.json"), slurp(whole + "/results.json"));
+}
+
+TEST(ExperimentMerge, RefusesIncompleteDuplicateOrMixedShards) {
+  std::vector<ShardFile> parts;
+  for (std::size_t i = 0; i < 3; ++i) {
+    ExperimentConfig c = small_config();
+    c.shard = Shard{i, 3};
+    parts.push_back(run_one(c));
+  }
+  json r;
+  std::string err;
+  EXPECT_FALSE(build_results({parts[0], parts[1]}, r, err));
+  EXPECT_NE(err.find("runs missing"), std::string::npos) << err;
+  err.clear();
+  EXPECT_FALSE(build_results({parts[0], parts[1], parts[2], parts[1]}, r, err));
+  EXPECT_NE(err.find("more than one shard"), std::string::npos) << err;
+  ExperimentConfig other = small_config();
+  other.episodes = 39;
+  other.shard = Shard{2, 3};
+  err.clear();
+  EXPECT_FALSE(build_results({parts[0], parts[1], run_one(other)}, r, err));
+  EXPECT_NE(err.find("another configuration"), std::string::npos) << err;
+  // A policy that met another world than the others is a harness bug, not data.
+  std::vector<ShardFile> bad = parts;
+  bad[1].runs[1].episodes[3].variant = "something else";
+  err.clear();
+  EXPECT_FALSE(build_results(bad, r, err));
+  EXPECT_NE(err.find("episode 3"), std::string::npos) << err;
+}
+
+TEST(ExperimentMerge, RejectsBrokenShardFiles) {
+  ShardFile s;
+  std::string err;
+  EXPECT_FALSE(shard_from_json(json::parse(R"({"kind":"something"})"), s, err));
+  EXPECT_NE(err.find("not a marca experiment shard"), std::string::npos) << err;
+  json j = shard_to_json(run_one(small_config()));
+  j["config"]["format_version"] = 99;
+  err.clear();
+  EXPECT_FALSE(shard_from_json(j, s, err));
+  EXPECT_NE(err.find("format_version 99"), std::string::npos) << err;
+  j = shard_to_json(run_one(small_config()));
+  j["runs"][0]["episodes"][0].erase("reward");
+  err.clear();
+  EXPECT_FALSE(shard_from_json(j, s, err));
+  EXPECT_NE(err.find("missing \"reward\""), std::string::npos) << err;
+  j = shard_to_json(run_one(small_config()));
+  j["shard"]["index"] = 5;
+  err.clear();
+  EXPECT_FALSE(shard_from_json(j, s, err));
+  EXPECT_NE(err.find("index must be < count"), std::string::npos) << err;
+  const std::string dir = tmp_dir("broken");
+  std::ofstream(dir + "/shard-0-of-1.json") << "{ not json";
+  std::vector<ShardFile> out;
+  err.clear();
+  EXPECT_FALSE(load_shards({dir}, out, err));
+  EXPECT_NE(err.find("not valid JSON"), std::string::npos) << err;
+  err.clear();
+  EXPECT_FALSE(load_shards({tmp_dir("empty")}, out, err));
+  EXPECT_NE(err.find("no shard-*.json"), std::string::npos) << err;
+}
+
+TEST(ExperimentResults, Schema) {
+  const json r = results_of({run_one(small_config())});
+  for (const char* p : {"q_learning", "intuitive", "sarsa"}) {
+    ASSERT_TRUE(r.contains(p)) << p;
+    const json& b = r[p];
+    for (const char* k : {"mean_reward", "sd_reward", "ci95_reward", "collisions", "arrivals", "episodes",
+                          "human_interventions", "mean_time_s", "seeds", "seed_list", "series", "per_episode",
+                          "unit_share", "state_visits"}) {
+      EXPECT_TRUE(b.contains(k)) << p << "." << k;
+    }
+    EXPECT_EQ(b["seeds"], 7);
+    EXPECT_EQ(b["episodes"], 7 * 5);  // the evaluation episodes
+    ASSERT_EQ(b["series"].size(), 7U);
+    EXPECT_EQ(b["series"][0]["reward"].size(), 45U);
+    EXPECT_EQ(b["per_episode"]["mean"].size(), 45U);
+    EXPECT_EQ(b["arrivals"], 35);
+  }
+  EXPECT_TRUE(r["q_learning"].contains("fig7"));
+  EXPECT_FALSE(r["intuitive"].contains("fig7"));
+  EXPECT_EQ(r["q_learning"]["fig7"]["q_mean"].size(), 45U);
+  const json& c = r["comparison"];
+  EXPECT_EQ(c["learned"], "q-learning");
+  for (const char* k : {"ratio", "diff_pct", "sd_ratio", "learned_mean", "intuitive_mean"}) {
+    EXPECT_TRUE(c["ours"].contains(k)) << k;
+    EXPECT_TRUE(c["paper"].contains(k)) << k;
+  }
+  EXPECT_DOUBLE_EQ(c["paper"]["learned_mean"].get<double>(), 3167.0);
+  EXPECT_NEAR(c["paper"]["diff_pct"].get<double>(), 12.62, 0.01);
+  EXPECT_TRUE(c["policies_vs_intuitive"].contains("sarsa"));
+  EXPECT_EQ(r["variants"]["11"].size(), 45U);
+}
+
+TEST(ExperimentResults, TrainingEpisodesWhenNoEvaluation) {
+  ExperimentConfig c = small_config();
+  c.eval_episodes = 0;
+  const json r = results_of({run_one(c)});
+  EXPECT_EQ(r["q_learning"]["episodes"], 7 * 40);
+  EXPECT_EQ(r["q_learning"]["measured_on"], "training episodes");
+}
+
+TEST(ExperimentResults, ChecksReadTheNumbers) {
+  ExperimentConfig c = small_config();
+  c.seeds = 30;
+  c.episodes = 120;
+  c.policies = {"q-learning", "intuitive"};
+  const json r = results_of({run_one(c)});
+  std::map<std::string, bool> pass;
+  for (const json& k : r["comparison"]["checks"]) pass[k["name"]] = k["pass"];
+  EXPECT_TRUE(pass.at("at least 30 seeds"));
+  EXPECT_TRUE(pass.at("zero collisions (q-learning)"));
+  // In the fake's table the rule loses on critical obstacles with energy
+  // and on plain obstacles: the learner must find that.
+  EXPECT_TRUE(pass.at("mean reward beats the rule by >= the paper's margin"))
+      << r["comparison"]["ours"].dump();
+  EXPECT_TRUE(pass.at("Fig 7 states converge to different best actions"))
+      << r["q_learning"]["fig7"]["best_action"].dump();
+  EXPECT_EQ(r["q_learning"]["fig7"]["best_action"][0], "deliberative");
+  EXPECT_EQ(r["q_learning"]["fig7"]["best_action"][1], "human");
+  // 7 seeds is not the goal's 30.
+  const json few = results_of({run_one(small_config())});
+  for (const json& k : few["comparison"]["checks"]) {
+    if (k["name"] == "at least 30 seeds") {
+      EXPECT_FALSE(k["pass"].get<bool>());
+    }
+  }
+  EXPECT_FALSE(goal_passed(few));
+}
+
+TEST(ExperimentResults, ZeroRewardIsAFailNotADivision) {
+  std::vector<ShardFile> s{run_one(small_config())};
+  for (RunRecord& run : s[0].runs) {
+    for (EpisodeRecord& e : run.episodes) e.reward = 0.0;
+  }
+  const json r = results_of(s);
+  EXPECT_TRUE(r["comparison"]["ours"]["diff_pct"].is_null());
+  bool found = false;
+  for (const json& k : r["comparison"]["checks"]) {
+    if (k["name"] == "mean reward beats the rule by >= the paper's margin") {
+      found = true;
+      EXPECT_FALSE(k["pass"].get<bool>());
+      EXPECT_NE(k["detail"].get<std::string>().find("nothing fills total_reward"), std::string::npos);
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(ExperimentResults, CollisionsFailTheCheck) {
+  std::vector<ShardFile> s{run_one(small_config())};
+  s[0].runs[0].episodes[2].collisions = 1;  // q-learning, seed 11, a training episode
+  const json r = results_of(s);
+  EXPECT_EQ(r["q_learning"]["collisions"], 1);
+  for (const json& k : r["comparison"]["checks"]) {
+    if (k["name"] == "zero collisions (q-learning)") {
+      EXPECT_FALSE(k["pass"].get<bool>());
+    }
+  }
+}
+
+TEST(ExperimentPlots, RendersThePngs) {
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  const json r = results_of({run_one(small_config())});
+  const std::string dir = tmp_dir("plots");
+  std::string err;
+  ASSERT_TRUE(write_plots(r, dir, std::string(MARCA_SOURCE_DIR) + "/toolchain", err)) << err;
+  for (const char* f : {"fig6_reward.png", "fig7_qvalues.png", "fig7_qvalues_steps.png", "learning_curves.png"}) {
+    EXPECT_GT(fs::file_size(dir + "/" + f), 1000U) << f;
+  }
+}
+
+}  // namespace
+}  // namespace marca::experiment

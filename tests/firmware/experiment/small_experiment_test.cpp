@@ -1,0 +1,41 @@
+// The small experiment: real simulated missions (lockstep), a few seeds and
+// episodes, Q-learning against the intuitive rule on the same variants.
+// Label `experiment`; minutes, not seconds (docs/experiment.md has the time).
+#include <gtest/gtest.h>
+
+#include "marca/experiment/app.hpp"
+#include "marca/experiment/experiment.hpp"
+
+namespace marca::experiment {
+namespace {
+
+TEST(SmallExperiment, LearnedPolicyBeatsTheRule) {
+  ExperimentConfig c;
+  c.episodes = 12;
+  c.eval_episodes = 4;
+  c.seeds = 2;
+  c.jobs = 2;
+  c.max_episode_s = 90.0;
+  c.policies = {"q-learning", "intuitive"};
+  c.quiet = true;
+  const std::string d = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/";
+  c.worlds = {d + "default.yaml", d + "critical_door.yaml", d + "local_minimum.yaml", d + "person_crossing.yaml"};
+  VariantGenerator gen;
+  std::string err;
+  ASSERT_TRUE(gen.load(c.worlds, err)) << err;
+  SimEpisodeRunner runner(gen, c.max_episode_s);
+  ShardFile shard;
+  ASSERT_TRUE(run_shard(c, runner, &make_policy, {}, shard, err)) << err;
+  nlohmann::json r;
+  ASSERT_TRUE(build_results({shard}, r, err)) << err;
+  print_report(r, stdout);
+  const double learned = r["q_learning"]["mean_reward"];
+  const double rule = r["intuitive"]["mean_reward"];
+  EXPECT_NE(rule, 0.0) << "total_reward is not filled (agents not wired into run_mission?)";
+  EXPECT_GT(learned, rule);
+  EXPECT_EQ(r["q_learning"]["collisions"], 0);
+  EXPECT_GT(r["q_learning"]["mean_decisions"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace marca::experiment
