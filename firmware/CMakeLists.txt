@@ -2,9 +2,12 @@
 # controller the chair runs and links no simulator code; firmware/core is the
 # controller composition both of them host; firmware/simrun hosts it on the
 # simulator for `marca sim` (host tool only).
-foreach(sub core fw simrun)
+foreach(sub core fw simrun experiment)
   if(sub STREQUAL "simrun" AND NOT TARGET marca::sim)
     continue()  # the chair build (MARCA_WITH_SIM=OFF) has no simulator
+  endif()
+  if(sub STREQUAL "experiment" AND NOT (TARGET marca::sim_runner AND TARGET marca::learning))
+    continue()  # `marca experiment` needs the simulated missions and the learners
   endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
@@ -26,6 +29,11 @@ target_link_libraries(marca PRIVATE marca::seqdiag)
 if(TARGET marca::sim_runner)
   target_sources(marca PRIVATE marca/cmd_sim.cpp)
   target_compile_definitions(marca PRIVATE MARCA_HAVE_SIM=1)
+endif()
+if(TARGET marca::experiment)
+  target_sources(marca PRIVATE marca/cmd_experiment.cpp)
+  target_link_libraries(marca PRIVATE marca::experiment)
+  target_compile_definitions(marca PRIVATE MARCA_HAVE_EXPERIMENT=1)
 endif()
 target_link_libraries(marca PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 # Link every MARCA library the tree provides (each folder adds its own).

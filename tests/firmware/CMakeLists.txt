@@ -36,3 +36,6 @@ endif()
 
 # acl.log sequence diagrams (marca::seqdiag, marca seqdiag).
 add_subdirectory(seqdiag)
+
+# `marca experiment` (marca::experiment).
+add_subdirectory(experiment)
