@@ -689,6 +689,13 @@ class SvgWriter {
         used.push_back(e.performative);
       }
     }
+    bool added = false;
+    bool removed = false;
+    for (const Event& e : d_.events) {
+      if (e.kind != EventKind::kNote || e.label.empty()) continue;
+      added = added || e.label.front() == '+';
+      removed = removed || e.label.front() == '-';
+    }
     if (used.empty()) return y;
     double x = kMargin;
     out += "<g class=\"legend\">";
@@ -708,12 +715,14 @@ class SvgWriter {
     }
     // The note colours, after the arrows.
     const struct {
+      bool shown;
       const char* fill;
       const char* stroke;
       const char* text;
-    } notes[] = {{"#eaf6ea", "#5a9a5a", "+ fact added to the SKB"},
-                 {"#fbecec", "#b86060", "\xE2\x88\x92 fact removed"}};
+    } notes[] = {{added, "#eaf6ea", "#5a9a5a", "+ fact added to the SKB"},
+                 {removed, "#fbecec", "#b86060", "\xE2\x88\x92 fact removed from the SKB"}};
     for (const auto& n : notes) {
+      if (!n.shown) continue;
       const double w = 36.0 + static_cast<double>(code_points(n.text)) * 7.0;
       if (x + w > width_ - kMargin && x > kMargin) {
         x = kMargin;
