@@ -44,6 +44,21 @@ bool torque_off(PowerState s) noexcept {
          s == PowerState::kNotReadyToSwitchOn;
 }
 
+// Moves up to kHumanPerCycle messages from the head of q into out/n (n set,
+// unused slots cleared); returns how many of those left behind are newly deferred.
+template <typename Fifo, typename T>
+std::size_t take_human(Fifo& q, std::array<T, kHumanPerCycle>& out, std::uint8_t& n) noexcept {
+  const std::size_t d = q.count < kHumanPerCycle ? q.count : kHumanPerCycle;
+  for (std::size_t i = 0; i < kHumanPerCycle; ++i) out[i] = i < d ? q.items[i] : T{};
+  n = static_cast<std::uint8_t>(d);
+  for (std::size_t i = d; i < q.count; ++i) q.items[i - d] = q.items[i];
+  q.count -= d;
+  q.counted = q.counted > d ? q.counted - d : 0;
+  const std::size_t fresh = q.count - q.counted;
+  q.counted = q.count;
+  return fresh;
+}
+
 constexpr std::size_t kDriveDevice[kWheelCount] = {static_cast<std::size_t>(Device::kLeftDrive),
                                                    static_cast<std::size_t>(Device::kRightDrive)};
 
@@ -201,13 +216,14 @@ LifecycleResult CanHal::activate() {
   quick_stop_latched_ = false;
   run_master(now);
   active_since_ns_ = now;
-  if (human_count_ > 0) {
+  if (human_waiting() > 0) {
     // Sent before the chair was started (a module talking while pre-operational,
     // during configure()): a "go to" from then must not start a drive now.
-    counters_.human_dropped += human_count_;
+    counters_.human_dropped += human_waiting();
     last_reject_.format("human channel: %zu messages received before activate() discarded as stale",
-                        human_count_);
-    human_count_ = 0;
+                        human_waiting());
+    reply_q_ = {};
+    command_q_ = {};
   }
   enable_requested_ = false;
   quick_stop_latched_ = false;
@@ -388,8 +404,10 @@ void CanHal::handle_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
 }
 
 void CanHal::on_human_frame(const CanFrame& f) noexcept {
-  HumanMessage m{};
-  const devices::Reject r = human_.decode(f, m.kind, m.reply, m.command);
+  hmi::Message kind = hmi::Message::kNone;
+  hmi::Reply reply{};
+  hmi::UserCommand command{};
+  const devices::Reject r = human_.decode(f, kind, reply, command);
   if (r != devices::Reject::kNone) {
     // Bad DLC, a field out of range, a repeated command seq: never delivered.
     ++counters_.human_rejected;
@@ -397,49 +415,34 @@ void CanHal::on_human_frame(const CanFrame& f) noexcept {
                         human_.last_reject().c_str());
     return;
   }
-  if (m.kind == hmi::Message::kReply) ++counters_.human_replies;
-  if (m.kind == hmi::Message::kCommand) ++counters_.human_commands;
-  if (human_count_ == kHumanQueueDepth) {
-    // The newest goes: the ones queued earlier are already promised to the agents in order.
-    ++counters_.human_dropped;
-    if (m.kind == hmi::Message::kReply) {
-      last_reject_.format("human channel queue full (%zu waiting): reply %s to prompt %u dropped",
-                          kHumanQueueDepth, hmi::to_string(m.reply.kind),
-                          static_cast<unsigned>(m.reply.prompt_seq));
-    } else {
-      last_reject_.format("human channel queue full (%zu waiting): command %s seq %u dropped",
-                          kHumanQueueDepth, hmi::to_string(m.command.kind),
-                          static_cast<unsigned>(m.command.seq));
+  // A full queue drops the newest: the ones queued earlier are already promised
+  // to the agents in order.
+  if (kind == hmi::Message::kReply) {
+    ++counters_.human_replies;
+    if (reply_q_.count < kHumanQueueDepth) {
+      reply_q_.items[reply_q_.count++] = reply;
+      return;
     }
-    return;
+    ++counters_.human_dropped;
+    last_reject_.format("human channel reply queue full (%zu waiting): reply %s to prompt %u dropped",
+                        kHumanQueueDepth, hmi::to_string(reply.kind),
+                        static_cast<unsigned>(reply.prompt_seq));
+  } else if (kind == hmi::Message::kCommand) {
+    ++counters_.human_commands;
+    if (command_q_.count < kHumanQueueDepth) {
+      command_q_.items[command_q_.count++] = command;
+      return;
+    }
+    ++counters_.human_dropped;
+    last_reject_.format("human channel command queue full (%zu waiting): command %s seq %u dropped",
+                        kHumanQueueDepth, hmi::to_string(command.kind),
+                        static_cast<unsigned>(command.seq));
   }
-  human_q_[human_count_++] = m;
 }
 
 void CanHal::deliver_human(HumanInbox& out) noexcept {
-  out.reply_count = 0;
-  out.command_count = 0;
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < human_count_; ++i) {
-    HumanMessage& m = human_q_[i];
-    if (m.kind == hmi::Message::kReply && out.reply_count < kHumanPerCycle) {
-      out.replies[out.reply_count++] = m.reply;
-      continue;
-    }
-    if (m.kind == hmi::Message::kCommand && out.command_count < kHumanPerCycle) {
-      out.commands[out.command_count++] = m.command;
-      continue;
-    }
-    if (!m.deferred) {
-      m.deferred = true;
-      ++counters_.human_deferred;
-    }
-    human_q_[kept++] = m;  // order kept: later messages of its kind wait behind it
-  }
-  human_count_ = kept;
-  // Slots beyond the counts hold nothing stale from an earlier cycle.
-  for (std::size_t i = out.reply_count; i < kHumanPerCycle; ++i) out.replies[i] = hmi::Reply{};
-  for (std::size_t i = out.command_count; i < kHumanPerCycle; ++i) out.commands[i] = hmi::UserCommand{};
+  counters_.human_deferred += take_human(reply_q_, out.replies, out.reply_count);
+  counters_.human_deferred += take_human(command_q_, out.commands, out.command_count);
   // Running totals; uint32 in the snapshot wraps after 4e9 messages.
   out.deferred = static_cast<std::uint32_t>(counters_.human_deferred);
   out.rejected = static_cast<std::uint32_t>(counters_.human_rejected);

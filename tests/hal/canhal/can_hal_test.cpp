@@ -974,6 +974,9 @@ TEST(CanHalHuman, FullHumanQueueDropsTheNewestWithAReason) {
   HumanLog log;
   for (int i = 0; i < 6; ++i) {
     for (int k = 0; k < 20; ++k) ASSERT_TRUE(m.reply(++seq, ReplyKind::kAck));
+    if (i == 3) {
+      ASSERT_TRUE(m.command(UserCommandKind::kStop));  // the person, amid the flood
+    }
     r.cycle();
     log.take(r.snap);
   }
@@ -984,13 +987,16 @@ TEST(CanHalHuman, FullHumanQueueDropsTheNewestWithAReason) {
   const auto& c = r.hal.counters();
   EXPECT_GT(c.human_dropped, 0u);
   EXPECT_EQ(r.snap.human.dropped, c.human_dropped);
-  EXPECT_TRUE(contains(r.hal.last_reject(), "human channel queue full")) << r.hal.last_reject();
+  EXPECT_TRUE(contains(r.hal.last_reject(), "human channel reply queue full")) << r.hal.last_reject();
   EXPECT_TRUE(contains(r.hal.last_reject(), "dropped")) << r.hal.last_reject();
   EXPECT_EQ(log.replies.size() + c.human_dropped, static_cast<std::size_t>(seq));
   for (std::size_t k = 1; k < log.replies.size(); ++k) {
     EXPECT_LT(log.replies[k - 1].prompt_seq, log.replies[k].prompt_seq) << k;
   }
-  for (int n : log.per_cycle) EXPECT_LE(n, static_cast<int>(kHumanPerCycle));
+  for (int n : log.per_cycle) EXPECT_LE(n, static_cast<int>(2 * kHumanPerCycle));
+  // Replies and commands queue apart: the flood of replies did not cost the stop.
+  ASSERT_EQ(log.commands.size(), 1u);
+  EXPECT_EQ(log.commands[0].kind, UserCommandKind::kStop);
   EXPECT_EQ(r.hal.human_waiting(), 0u);
   EXPECT_TRUE(r.snap.drives_trusted);
 }

@@ -38,10 +38,11 @@ namespace marca::hal::canhal {
 // queueing twice, so the backlog holds at most a few of those plus SDO/NMT.
 inline constexpr std::size_t kTxBacklogDepth = 64;
 inline constexpr std::size_t kEventDepth = 64;  // power of two (rt::Ring)
-// Human-channel messages decoded but not yet handed to the agents. A person
-// and a speech recogniser produce a few per minute; this holds four cycles'
-// worth of a module gone babbling before it drops (counted, with a reason).
-inline constexpr std::size_t kHumanQueueDepth = 32;
+// Human-channel messages decoded but not yet handed to the agents, per kind
+// (replies, commands: a flood of replies never crowds out the person's "stop").
+// A person and a speech recogniser produce a few per minute; this holds four
+// cycles' worth of a module gone babbling before it drops (counted, with a reason).
+inline constexpr std::size_t kHumanQueueDepth = 16;
 
 // Sees every frame the HAL received or sent (bus recording). Called on the
 // real-time path: implementations must not block or allocate.
@@ -137,7 +138,9 @@ class CanHal final : public Hal {
   // The human channel's decoder (rejects by reason, its last reject text, seq gaps).
   [[nodiscard]] const hmi::ModuleDecoder& human() const noexcept { return human_; }
   // Replies and commands decoded and waiting for a later snapshot.
-  [[nodiscard]] std::size_t human_waiting() const noexcept { return human_count_; }
+  [[nodiscard]] std::size_t human_waiting() const noexcept {
+    return reply_q_.count + command_q_.count;
+  }
   [[nodiscard]] const DeviceLayout& layout() const noexcept { return layout_; }
   [[nodiscard]] std::size_t tx_backlog() const noexcept { return backlog_count_; }
   // Master events (boot, heartbeat lost, EMCY, trust lost...) for a logger. Single
@@ -150,11 +153,13 @@ class CanHal final : public Hal {
     bool safety{false};
     std::uint64_t cycle{0};
   };
-  struct HumanMessage {
-    hmi::Message kind{hmi::Message::kNone};
-    hmi::Reply reply{};
-    hmi::UserCommand command{};
-    bool deferred{false};  // already counted as deferred once
+  // One kind's waiting messages in arrival order; the first `counted` of them
+  // are already in human_deferred (each message is counted once).
+  template <typename T>
+  struct HumanFifo {
+    std::array<T, kHumanQueueDepth> items{};
+    std::size_t count{0};
+    std::size_t counted{0};
   };
 
   void pump_rx(std::int64_t now_ns, std::uint32_t budget) noexcept;
@@ -209,8 +214,8 @@ class CanHal final : public Hal {
   std::uint32_t reply_id_{0};
   std::uint32_t command_id_{0};
   std::uint32_t prompt_id_{0};
-  std::array<HumanMessage, kHumanQueueDepth> human_q_{};  // arrival order
-  std::size_t human_count_{0};
+  HumanFifo<hmi::Reply> reply_q_{};
+  HumanFifo<hmi::UserCommand> command_q_{};
   std::array<int, kDeviceCount> slot_{};       // Master node slot per Device, -1 when absent
   BatteryStatus battery_{};
   JoystickState joystick_state_{};
