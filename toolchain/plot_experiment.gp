@@ -13,7 +13,7 @@ set xrange [0.5:episodes + 0.5]
 set style fill transparent solid 0.18 noborder
 if (eval_start < episodes) {
   set arrow from eval_start, graph 0 to eval_start, graph 1 nohead dt 3 lc rgb "#555555"
-  set label "evaluation (greedy, frozen)" at eval_start, graph 0.97 offset 1,0 tc rgb "#555555"
+  set label "evaluation (greedy, frozen) " at eval_start, graph 0.97 right tc rgb "#555555"
 }
 plot dat using 1:($2-$3):($2+$3) with filledcurves lc rgb "#1f5fbf" notitle, \
      dat using 1:($4-$5):($4+$5) with filledcurves lc rgb "#d06010" notitle, \

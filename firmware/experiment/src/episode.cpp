@@ -1,9 +1,22 @@
 // SimEpisodeRunner: one episode = one lockstep simulated mission (episode.hpp).
 #include "marca/experiment/episode.hpp"
 
+#include <mutex>
+
 #include "marca/simrun/mission.hpp"
 
 namespace marca::experiment {
+
+namespace {
+// Two missions stepping ODE at once abort inside ODE ("ODE INTERNAL ERROR 1:
+// assertion current_job->m_dependencies_count != 0 failed in ReleaseAJob()"):
+// ODE's default step threading implementation is one per process, shared by
+// every dWorld. Until sim::World gives each world its own
+// (dThreadingAllocateSelfThreadedImplementation +
+// dWorldSetStepThreadingImplementation), missions run one at a time and
+// parallelism comes from shards in separate processes (docs/experiment.md).
+std::mutex g_ode_mutex;
+}  // namespace
 
 EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::SmartSelector& selector) {
   EpisodeOutcome out;
@@ -23,13 +36,25 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   o.write_files = false;
   o.nav_selector = &selector;
   o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
-  const simrun::MissionResult r = simrun::run_mission(o);
+  simrun::MissionResult r;
+  {
+    const std::lock_guard<std::mutex> lock(g_ode_mutex);
+    r = simrun::run_mission(o);
+  }
   if (r.exit_code != 0) {
     out.error = "episode " + std::to_string(spec.episode) + " of seed " + std::to_string(spec.seed) + " (" +
                 std::string(spec.policy) + ", " + out.variant + "): " + r.error;
     return out;
   }
   const simrun::MissionSummary& s = r.summary;
+  // A runner that ignored the tweak would make every policy's "variants" the
+  // base scenario while the records claim otherwise.
+  if (s.goal != v.goal) {
+    out.error = "episode " + std::to_string(spec.episode) + " of seed " + std::to_string(spec.seed) +
+                ": run_mission did not apply the world variant (its goal is \"" + s.goal + "\", the variant's \"" +
+                v.goal + "\"): MissionOptions::tweak is not honoured";
+    return out;
+  }
   out.ok = true;
   out.reward = s.total_reward;
   out.collisions = s.collisions;
