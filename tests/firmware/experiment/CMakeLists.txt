@@ -4,10 +4,12 @@
 if(TARGET marca::experiment)
   marca_add_gtest(marca_experiment_test
     SOURCES config_test.cpp stats_test.cpp results_test.cpp variant_test.cpp cli_test.cpp
+            fuzz_replay_test.cpp fuzz_experiment_shard.cpp
     LIBS marca::experiment nlohmann_json::nlohmann_json)
   if(TARGET marca_experiment_test)
     target_compile_definitions(marca_experiment_test PRIVATE
       MARCA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      EXPERIMENT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
       MARCA_PATH="$<TARGET_FILE:marca>")
     add_dependencies(marca_experiment_test marca)
   endif()
