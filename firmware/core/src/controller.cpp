@@ -37,8 +37,10 @@ rt::IoStatus HalCycleIo::read(const rt::CycleInfo& info) noexcept {
 
 rt::IoStatus HalCycleIo::write(const rt::CycleInfo& info) noexcept {
   if (info.safe_stop_requested) {
+    const hal::HumanOutbox prompts = command.human;  // the person is told why the chair stopped
     command = hal::ActuatorCommand{};
     command.quick_stop = true;
+    command.human = prompts;
     ++safe_stop_writes;
   }
   write_status = hal_.write(info.now_ns, command);
@@ -166,6 +168,7 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
     v_.reset();
     omega_.reset();
     ++drive_counters_.stopped_cycles;
+    if (planner_ != nullptr) (void)planner_->filter(Twist{}, io_.snapshot, tc.now_ns(), true);
   } else {
     // Enable whenever not stopped: the HAL turns the rising edge into its enable
     // sequence and refuses it while it does not trust the drives.
@@ -192,11 +195,34 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
       target = Twist{};
       if (safety_.hold()) ++drive_counters_.held_cycles;
     }
+    // The last word before the limits: the Sentry (reflexes, voluntary caps)
+    // sees the joystick's command as well as the plan's.
+    bool reflex = false;
+    if (planner_ != nullptr) {
+      const FilterVerdict f = planner_->filter(target, io_.snapshot, tc.now_ns(), false);
+      if (std::isfinite(f.twist.v_mps) && std::isfinite(f.twist.omega_rad_s)) {
+        // A filter may only slow down or stop, never speed up or turn harder.
+        if (std::fabs(f.twist.v_mps) <= std::fabs(target.v_mps) + 1e-9 &&
+            std::fabs(f.twist.omega_rad_s) <= std::fabs(target.omega_rad_s) + 1e-9) {
+          target = f.twist;
+        }
+      } else {
+        target = Twist{};
+      }
+      reflex = f.reflex_stop;
+    }
+    if (reflex) {
+      target = Twist{};
+      v_.reset();
+      omega_.reset();
+      ++drive_counters_.reflex_cycles;
+    }
     const Twist t{v_.step(target.v_mps, dt), omega_.step(target.omega_rad_s, dt)};
     const WheelSpeeds w = limit_wheels(to_wheels(cfg_.geometry, t), lim.max_wheel_rad_s);
     cmd.wheels[0].velocity_rad_s = static_cast<float>(w.left_rad_s);
     cmd.wheels[1].velocity_rad_s = static_cast<float>(w.right_rad_s);
   }
+  if (planner_ != nullptr) planner_->emit(cmd);
   io_.command = cmd;
   tc.alive();
 }

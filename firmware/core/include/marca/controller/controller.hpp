@@ -79,6 +79,7 @@ struct DriveCounters {
   std::uint64_t joystick_cycles{0};  // cycles the joystick commanded (deflected beyond the deadzone)
   std::uint64_t held_cycles{0};      // deadman released: held at zero
   std::uint64_t stopped_cycles{0};   // quick stop commanded
+  std::uint64_t reflex_cycles{0};    // the agents' filter (the Sentry) zeroed the command at once
 };
 
 class Controller {

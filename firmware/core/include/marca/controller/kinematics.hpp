@@ -104,14 +104,31 @@ class Odometry {
   OdometryCounters counters_{};
 };
 
-// What the "agents" slot of the task table produces until the MARCA agents
-// exist: a motion command from the pose. plan() returns false when it has
-// nothing to say (the joystick then drives).
+// What the last filter between the chosen command and the drives decided.
+struct FilterVerdict {
+  Twist twist{};
+  // A reflex: zero at once this cycle (no slew ramp); not a latched stop.
+  bool reflex_stop{false};
+};
+
+// What the "agents" slot of the task table plugs in: plan() in the agents
+// task gives a motion command from the pose (false: nothing to say, the
+// joystick then drives); filter() in the drive task sees whatever source won
+// (joystick or plan) and may cap or stop it (the Sentry); emit() adds the
+// agents' own outputs (prompts for the person) to the cycle's command, also
+// while the chair is stopped. A plain planner overrides plan() only.
 class MotionPlanner {
  public:
   virtual ~MotionPlanner() = default;
   [[nodiscard]] virtual bool plan(const Pose2d& pose, const hal::SensorSnapshot& s,
                                   std::int64_t now_ns, Twist& out) noexcept = 0;
+  // `stopped`: safety latched a stop this cycle (the command will be a quick
+  // stop whatever this returns; the filter still runs to see the cycle).
+  [[nodiscard]] virtual FilterVerdict filter(const Twist& wanted, const hal::SensorSnapshot& /*s*/,
+                                             std::int64_t /*now_ns*/, bool /*stopped*/) noexcept {
+    return {wanted, false};
+  }
+  virtual void emit(hal::ActuatorCommand& /*cmd*/) noexcept {}
 };
 
 struct GoToPointConfig {
