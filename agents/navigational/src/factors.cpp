@@ -52,6 +52,53 @@ double NavFactors::corridor_distance_m(const hal::LaserScan& scan, double direct
   return nearest;
 }
 
+bool NavFactors::on_map(double x_m, double y_m) const noexcept {
+  const world::GridView* g = cfg_.map;
+  if (g == nullptr || !g->valid()) return false;
+  double gx = 0.0;
+  double gy = 0.0;
+  g->to_grid(x_m, y_m, gx, gy);
+  const int reach = static_cast<int>(std::ceil(cfg_.map_tolerance_m / g->resolution_m));
+  const int cx = static_cast<int>(std::floor(gx));
+  const int cy = static_cast<int>(std::floor(gy));
+  for (int dy = -reach; dy <= reach; ++dy) {
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const int x = cx + dx;
+      const int y = cy + dy;
+      // Outside the map is not free space the chair knows: treat as known.
+      if (x < 0 || y < 0 || x >= static_cast<int>(g->width) || y >= static_cast<int>(g->height)) return true;
+      if (g->occupied(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))) return true;
+    }
+  }
+  return false;
+}
+
+double NavFactors::unexpected_distance_m(const hal::LaserScan& scan, const Pose2& pose,
+                                         double direction_rad) const noexcept {
+  if (cfg_.map == nullptr) return corridor_distance_m(scan, direction_rad);
+  double nearest = 1e9;
+  const double c = std::cos(direction_rad);
+  const double s = std::sin(direction_rad);
+  const double pc = std::cos(pose.theta_rad);
+  const double ps = std::sin(pose.theta_rad);
+  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float r = scan.ranges_m[i];
+    if (!std::isfinite(r) || static_cast<double>(r) < cfg_.min_range_m || r >= scan.range_max_m) continue;
+    const double a = static_cast<double>(scan.angle_min_rad) +
+                     static_cast<double>(i) * static_cast<double>(scan.angle_increment_rad);
+    const double px = cfg_.laser_x_m + static_cast<double>(r) * std::cos(a);
+    const double py = static_cast<double>(r) * std::sin(a);
+    const double along = c * px + s * py;
+    const double lateral = -s * px + c * py;
+    if (!(along > 0.0 && std::fabs(lateral) <= cfg_.obstacle_corridor_half_m) || along >= nearest) continue;
+    // Only the candidates pay for the map look-up.
+    if (on_map(pose.x_m + pc * px - ps * py, pose.y_m + ps * px + pc * py)) continue;
+    nearest = along;
+  }
+  return nearest;
+}
+
 bool NavFactors::door_closed(const hal::LaserScan& scan, const Pose2& pose, const DoorSegment& d) const noexcept {
   // The door line in the laser's frame.
   Point2 a = to_chair(pose, d.a);
@@ -131,11 +178,11 @@ void NavFactors::update_human(const hal::JoystickState& j, std::uint32_t person_
 
 const FactorValues& NavFactors::update(const hal::SensorSnapshot& s, const Pose2& pose, const Point2& target,
                                        std::uint32_t person_alerts, std::int64_t now_ms) noexcept {
-  // O: returns in the corridor toward the target. Without the World
-  // Modeller's map every return there counts as unexpected.
+  // O: returns in the corridor toward the target that the map does not
+  // explain. Without the World Modeller's map every return there counts.
   const Point2 tc = to_chair(pose, target);
   const double dir = std::atan2(tc.y_m, tc.x_m);
-  values_.nearest_in_corridor_m = corridor_distance_m(s.laser, dir);
+  values_.nearest_in_corridor_m = unexpected_distance_m(s.laser, pose, dir);
   values_.obstacle = values_.nearest_in_corridor_m < cfg_.obstacle_distance_m;
 
   // LM: no progress toward the goal for local_minimum_ms.

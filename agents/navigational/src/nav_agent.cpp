@@ -40,7 +40,29 @@ double goal_direction(const NavShared& sh, const Point2& target) noexcept {
 }
 }  // namespace
 
-// ---- reactive: VFH+ straight at the goal ----
+// ---- reactive: VFH+ toward the route's carrot (the goal without a route) ----
+
+namespace {
+// The planned path if it ends at the goal, else the straight line to it.
+bool load_path(NavShared& sh, PurePursuit& pursuit, const cas::SkillParams& p) noexcept {
+  bool ok = false;
+  if (sh.planned_count > 0) {
+    const Point2& end = sh.planned[sh.planned_count - 1];
+    if (std::hypot(end.x_m - p.x_m, end.y_m - p.y_m) <= sh.cfg.goal_tolerance_m) {
+      ok = pursuit.set_path(std::span<const Point2>(sh.planned.data(), sh.planned_count));
+    }
+  }
+  if (!ok) {
+    const std::array<Point2, 2> line{Point2{sh.pose.x_m, sh.pose.y_m}, Point2{p.x_m, p.y_m}};
+    ok = pursuit.set_path(line);
+  }
+  PursuitConfig pc = pursuit.config();
+  pc.goal_tolerance_m = sh.cfg.goal_tolerance_m;
+  pursuit.configure(pc);
+  pursuit.rejoin(Point2{sh.pose.x_m, sh.pose.y_m});
+  return ok;
+}
+}  // namespace
 
 bool ReactiveUnit::handles(ActionKind a) const noexcept { return is_navigation(a); }
 
@@ -48,20 +70,29 @@ bool ReactiveUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcep
   if (!p.has_pose) return false;
   set_goal(sh_, p, now_ms);
   vfh_.reset();
-  running_ = true;
+  running_ = load_path(sh_, carrot_, p);
+  // Only the carrot's position matters here: no corner stops, no turning on the spot.
+  PursuitConfig cc = carrot_.config();
+  cc.corner_rad = 10.0;
+  cc.turn_in_place_rad = 10.0;
+  carrot_.configure(cc);
   last_free_ms_ = now_ms;
-  return true;
+  return running_;
 }
 
 SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   if (!running_) return SkillStatus::kRunning;
-  sh_.target = sh_.goal;
   if (distance_to_goal(sh_) <= sh_.cfg.goal_tolerance_m) {
     running_ = false;
     return SkillStatus::kDone;
   }
+  // The carrot moves along the route with the chair; VFH+ picks the free
+  // direction nearest to it (no path tracking: that is the deliberative unit).
+  carrot_.rejoin(Point2{sh_.pose.x_m, sh_.pose.y_m});
+  const PursuitOutput po = carrot_.step(sh_.pose, sh_.speed_mps);
+  sh_.target = po.done ? sh_.goal : po.lookahead;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
-  const VfhResult r = vfh_.step(sh_.snapshot->laser, goal_direction(sh_, sh_.goal), sh_.speed_mps);
+  const VfhResult r = vfh_.step(sh_.snapshot->laser, goal_direction(sh_, sh_.target), sh_.speed_mps);
   if (r.ok) {
     last_free_ms_ = now_ms;
     sh_.out = NavTwist{r.v_mps, r.omega_rad_s};
@@ -78,22 +109,7 @@ bool DeliberativeUnit::handles(ActionKind a) const noexcept { return is_navigati
 bool DeliberativeUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcept {
   if (!p.has_pose) return false;
   set_goal(sh_, p, now_ms);
-  // The planned path if it ends at this goal, else the straight line to it.
-  bool ok = false;
-  if (sh_.planned_count > 0) {
-    const Point2& end = sh_.planned[sh_.planned_count - 1];
-    if (std::hypot(end.x_m - p.x_m, end.y_m - p.y_m) <= sh_.cfg.goal_tolerance_m) {
-      ok = pursuit_.set_path(std::span<const Point2>(sh_.planned.data(), sh_.planned_count));
-    }
-  }
-  if (!ok) {
-    const std::array<Point2, 2> line{Point2{sh_.pose.x_m, sh_.pose.y_m}, Point2{p.x_m, p.y_m}};
-    ok = pursuit_.set_path(line);
-  }
-  PursuitConfig pc = pursuit_.config();
-  pc.goal_tolerance_m = sh_.cfg.goal_tolerance_m;
-  pursuit_.configure(pc);
-  pursuit_.rejoin(Point2{sh_.pose.x_m, sh_.pose.y_m});
+  const bool ok = load_path(sh_, pursuit_, p);
   vfh_.reset();
   detour_ = false;
   clear_steps_ = 0;
@@ -111,7 +127,7 @@ SkillStatus DeliberativeUnit::step(std::int64_t now_ms) noexcept {
   sh_.target = po.lookahead;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
   const double dir = goal_direction(sh_, po.lookahead);
-  const double free_m = sh_.factors.corridor_distance_m(sh_.snapshot->laser, dir);
+  const double free_m = sh_.factors.unexpected_distance_m(sh_.snapshot->laser, sh_.pose, dir);
   const bool blocked = free_m < sh_.cfg.path_blocked_m;
   if (!detour_ && blocked) {
     detour_ = true;
@@ -215,12 +231,29 @@ NavigationalAgent::NavigationalAgent(cas::MessagePort& port, acl::AgentId me, ac
   (void)add_skill_unit(deliberative_);
   (void)add_skill_unit(reactive_);
   (void)add_skill_unit(human_);
+  (void)add_skill_unit(stop_);
   set_selector(selector_);
   set_reselect_period_ms(cfg.reselect_period_ms);
   (void)add_capability("go-to");
   (void)add_capability("follow-path");
+  (void)add_capability("stop");
   (void)believe_capable(world, "pose", true);
   (void)believe_capable(world, "label", true);
+}
+
+bool StopUnit::start(const cas::SkillParams& /*p*/, std::int64_t /*now_ms*/) noexcept {
+  running_ = true;
+  return true;
+}
+
+cas::SkillStatus StopUnit::step(std::int64_t /*now_ms*/) noexcept {
+  sh_.out = NavTwist{};
+  if (!running_) return cas::SkillStatus::kRunning;
+  if (std::fabs(sh_.speed_mps) < 0.05) {
+    running_ = false;
+    return cas::SkillStatus::kDone;
+  }
+  return cas::SkillStatus::kRunning;
 }
 
 bool NavigationalAgent::set_planned_path(std::span<const Point2> waypoints) noexcept {

@@ -74,9 +74,28 @@ PursuitOutput PurePursuit::step(const Pose2& pose, double speed_mps) noexcept {
   // The first segment (from the current one on) whose end lies beyond L: the
   // lookahead point is where the circle of radius L leaves it.
   Point2 look = goal;
+  double corner_left_m = -1.0;  // distance to a sharp corner the lookahead stops at
   for (std::size_t i = segment_; i + 1 < count_; ++i) {
     const Point2& a = path_[i];
     const Point2& b = path_[i + 1];
+    if (i + 2 < count_) {
+      const Point2& c = path_[i + 2];
+      const double turn = std::fabs(wrap_pi(std::atan2(c.y_m - b.y_m, c.x_m - b.x_m) -
+                                            std::atan2(b.y_m - a.y_m, b.x_m - a.x_m)));
+      if (turn > cfg_.corner_rad) {
+        const double to_corner = dist(here, b);
+        if (to_corner <= cfg_.corner_reach_m) {
+          segment_ = i + 1;  // reached: the next segment starts here
+          continue;
+        }
+        if (to_corner < L) {  // the circle would leave past the corner: stop at it
+          look = b;
+          segment_ = i;
+          corner_left_m = to_corner;
+          break;
+        }
+      }
+    }
     if (dist(here, b) < L) continue;
     const double dx = b.x_m - a.x_m;
     const double dy = b.y_m - a.y_m;
@@ -103,9 +122,15 @@ PursuitOutput PurePursuit::step(const Pose2& pose, double speed_mps) noexcept {
     out.omega_rad_s = lc.y_m >= 0.0 ? cfg_.omega_max_rad_s : -cfg_.omega_max_rad_s;
     return out;
   }
+  if (std::fabs(std::atan2(lc.y_m, lc.x_m)) > cfg_.turn_in_place_rad) {
+    out.v_mps = 0.0;
+    out.omega_rad_s = lc.y_m >= 0.0 ? cfg_.omega_max_rad_s * 0.6 : -cfg_.omega_max_rad_s * 0.6;
+    return out;
+  }
   out.curvature = ld2 > 1e-9 ? 2.0 * lc.y_m / ld2 : 0.0;
   double v = cfg_.v_max_mps / (1.0 + cfg_.k_curvature * std::fabs(out.curvature));
   v = std::min(v, std::sqrt(2.0 * cfg_.arrive_decel_mps2 * out.distance_to_goal_m));
+  if (corner_left_m >= 0.0) v = std::min(v, std::sqrt(2.0 * cfg_.arrive_decel_mps2 * corner_left_m));
   v = std::max(v, cfg_.v_min_mps);
   double omega = out.curvature * v;
   if (std::fabs(omega) > cfg_.omega_max_rad_s) {

@@ -190,6 +190,14 @@ bool PlanSequencer::intercept(const AclMessage& msg) noexcept {
       active_alerts_ = static_cast<std::uint8_t>(active_alerts_ & ~bit(a));
       ++counters_.alerts_cleared;
     }
+    // Nothing was interrupted (no plan ran): there is nothing for the person
+    // to resume, the block ends with the last alert (start-up: no scan yet,
+    // drives still enabling).
+    if (active_alerts_ == 0 && blocked_ && plan_ == kNoTerm) {
+      blocked_ = false;
+      block_reason_.clear();
+      ++counters_.idle_unblocks;
+    }
     return true;
   }
   if (head == "resume" && msg.performative == Performative::kRequest) {

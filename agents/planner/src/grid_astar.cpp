@@ -36,6 +36,25 @@ std::string_view to_string(GridStatus s) noexcept {
   return "unknown";
 }
 
+std::size_t GridPlanner::carve(double x0_m, double y0_m, double x1_m, double y1_m) noexcept {
+  if (!configured()) return 0;
+  const double len = std::hypot(x1_m - x0_m, y1_m - y0_m);
+  const auto steps = static_cast<std::size_t>(std::ceil(len / (grid_.resolution_m * 0.5))) + 1U;
+  std::size_t cleared = 0;
+  for (std::size_t k = 0; k <= steps && k <= 4096U; ++k) {
+    const double t = static_cast<double>(k) / static_cast<double>(steps);
+    std::uint32_t col = 0;
+    std::uint32_t row = 0;
+    if (!grid_.to_cell(x0_m + t * (x1_m - x0_m), y0_m + t * (y1_m - y0_m), col, row)) continue;
+    const std::size_t idx = static_cast<std::size_t>(row) * grid_.width + col;
+    if (ws_.blocked[idx] != 0 && !raw_obstacle(grid_.cells[idx])) {
+      ws_.blocked[idx] = 0;
+      ++cleared;
+    }
+  }
+  return cleared;
+}
+
 GridStatus GridPlanner::configure(const world::GridView& grid, double radius_m) noexcept {
   configured_ = false;
   grid_ = grid;

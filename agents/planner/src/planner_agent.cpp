@@ -5,6 +5,7 @@
 #include "marca/agents/planner/planner_agent.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace marca::agents::planner {
 namespace {
@@ -55,7 +56,22 @@ PlannerAgent::PlannerAgent(cas::MessagePort& port, acl::AgentId me, const world:
 }
 
 GridStatus PlannerAgent::configure_grid() noexcept {
-  return grid_.configure(world_.grid, cfg_.chair_radius_m);
+  const GridStatus g = grid_.configure(world_.grid, cfg_.chair_radius_m);
+  if (g != GridStatus::kOk) return g;
+  // Every doorway stays passable along its normal through the centre (the
+  // inflation by the chair's radius may close a narrow one on the grid).
+  for (std::size_t d = 0; d < world_.doors.size(); ++d) {
+    const world::Door* door = world_.doors.get(static_cast<std::uint8_t>(d));
+    const double len = std::hypot(door->x1_m - door->x0_m, door->y1_m - door->y0_m);
+    if (len <= 0.0) continue;
+    const double cx = (door->x0_m + door->x1_m) / 2.0;
+    const double cy = (door->y0_m + door->y1_m) / 2.0;
+    const double nx = -(door->y1_m - door->y0_m) / len;
+    const double ny = (door->x1_m - door->x0_m) / len;
+    const double reach = cfg_.chair_radius_m + cfg_.door_channel_extra_m;
+    (void)grid_.carve(cx - nx * reach, cy - ny * reach, cx + nx * reach, cy + ny * reach);
+  }
+  return g;
 }
 
 std::string_view PlannerAgent::place_name(std::uint8_t i) const noexcept {

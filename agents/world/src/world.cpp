@@ -112,11 +112,18 @@ std::uint8_t PlaceTable::find(std::string_view label) const noexcept {
   return kNoIndex;
 }
 
+bool PlaceTable::set_parent(std::uint8_t index, std::uint8_t parent) noexcept {
+  if (index >= count_ || parent == index || (parent != kNoIndex && parent >= count_)) return false;
+  // Refuse a cycle: the new parent must not already be enclosed by `index`.
+  if (parent != kNoIndex && within(parent, index)) return false;
+  items_[index].parent = parent;
+  return true;
+}
+
 bool PlaceTable::within(std::uint8_t index, std::uint8_t ancestor) const noexcept {
   if (index >= count_ || ancestor >= count_) return false;
   std::uint8_t at = items_[index].parent;
-  // Parents always precede children (add() checks), so the chain is acyclic; the
-  // bound is only a guard.
+  // add() and set_parent() keep the chain acyclic; the bound is only a guard.
   for (std::size_t hops = 0; hops < kMaxPlaces && at != kNoIndex; ++hops) {
     if (at == ancestor) return true;
     at = items_[at].parent;

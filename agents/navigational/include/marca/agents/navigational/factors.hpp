@@ -11,6 +11,7 @@
 
 #include "marca/agents/cas/selector.hpp"
 #include "marca/agents/navigational/pure_pursuit.hpp"
+#include "marca/agents/world/world.hpp"
 #include "marca/hal/sensor_snapshot.hpp"
 
 namespace marca::agents::navigational {
@@ -29,7 +30,11 @@ struct DoorSegment {
 struct FactorConfig {
   double laser_x_m{0.45};
   double min_range_m{0.03};
-  // O: a return within this corridor toward the target, closer than this.
+  // O: a return within this corridor toward the target, closer than this,
+  // that the map does not explain (no occupied cell within map_tolerance_m of
+  // where it hit). Without a map every return there counts.
+  const world::GridView* map{nullptr};
+  double map_tolerance_m{0.15};
   double obstacle_corridor_half_m{0.45};
   double obstacle_distance_m{1.5};
   // LM: no 0.2 m of progress toward the subgoal for 8 s.
@@ -81,6 +86,11 @@ class NavFactors {
 
   // Pieces, for the tests.
   [[nodiscard]] double corridor_distance_m(const hal::LaserScan& scan, double direction_rad) const noexcept;
+  // The same, counting only returns the map does not explain (pose: map frame).
+  [[nodiscard]] double unexpected_distance_m(const hal::LaserScan& scan, const Pose2& pose,
+                                             double direction_rad) const noexcept;
+  // A map-frame point lies on (or within the tolerance of) known geometry.
+  [[nodiscard]] bool on_map(double x_m, double y_m) const noexcept;
   [[nodiscard]] bool door_closed(const hal::LaserScan& scan, const Pose2& pose, const DoorSegment& d) const noexcept;
 
  private:

@@ -86,6 +86,7 @@ class ReactiveUnit final : public cas::SkillUnit {
  private:
   NavShared& sh_;
   VfhPlus vfh_{};
+  PurePursuit carrot_{};  // only its lookahead point: where along the route to head
   bool running_{false};
   std::int64_t last_free_ms_{0};
 };
@@ -147,6 +148,23 @@ class HumanUnit final : public cas::SkillUnit {
   std::uint32_t interventions_{0};
 };
 
+// (stop): the Plan Sequencer's request when a Sentry alert blocks the chair.
+// Commands zero and is done once the chair stands (|v| below 0.05 m/s).
+class StopUnit final : public cas::SkillUnit {
+ public:
+  explicit StopUnit(NavShared& sh) noexcept : sh_(sh) {}
+  [[nodiscard]] std::string_view name() const noexcept override { return "stop"; }
+  [[nodiscard]] cas::SkillKind kind() const noexcept override { return cas::SkillKind::kRobotic; }
+  [[nodiscard]] bool handles(cas::ActionKind a) const noexcept override { return a == cas::ActionKind::kStop; }
+  [[nodiscard]] bool start(const cas::SkillParams& p, std::int64_t now_ms) noexcept override;
+  [[nodiscard]] cas::SkillStatus step(std::int64_t now_ms) noexcept override;
+  void cancel() noexcept override { running_ = false; }
+
+ private:
+  NavShared& sh_;
+  bool running_{false};
+};
+
 class NavigationalAgent final : public cas::CasAgent {
  public:
   // `world`: the World Modeller, asked for poses and labels.
@@ -186,6 +204,7 @@ class NavigationalAgent final : public cas::CasAgent {
   ReactiveUnit reactive_{sh_};
   DeliberativeUnit deliberative_{sh_};
   HumanUnit human_{sh_};
+  StopUnit stop_{sh_};
   cas::RuleSelector selector_{cas::SelectorRule{&cas::intuitive_navigation_rule}};
 };
 

@@ -36,6 +36,14 @@ struct PursuitConfig {
   double v_min_mps{0.08};         // floor while not yet arrived
   double omega_max_rad_s{0.8};
   double goal_tolerance_m{0.15};
+  // Sharp corners (a turn of more than corner_rad between two segments, such
+  // as the square-on approach of a doorway) are not cut: the lookahead stops
+  // at the corner until the chair is within corner_reach_m of it, and a heading
+  // error above turn_in_place_rad turns the chair on the spot. A 1.1 m chair
+  // that cuts a corner sweeps its footrests into the frame.
+  double corner_rad{0.8};
+  double corner_reach_m{0.25};
+  double turn_in_place_rad{0.2};
 };
 
 struct PursuitOutput {

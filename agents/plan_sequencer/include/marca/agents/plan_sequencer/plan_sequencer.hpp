@@ -36,6 +36,7 @@ struct SequencerCounters {
   std::uint32_t alerts_cleared{0};
   std::uint32_t resumes_agreed{0};
   std::uint32_t resumes_refused{0};
+  std::uint32_t idle_unblocks{0};    // blocks that ended with their alerts: no plan was interrupted
   std::uint32_t malformed{0};        // alert/resume messages with bad content
   std::uint32_t reply_send_failed{0};
 };

@@ -88,6 +88,10 @@ class GridPlanner {
                                 double goal_y_m, GridPath& out) noexcept;
 
   [[nodiscard]] bool blocked(std::uint32_t col, std::uint32_t row) const noexcept;
+  // Clears the inflated (never the raw) obstacle cells along a segment, one
+  // cell wide: a doorway narrower than twice the radius stays passable along
+  // its centre line, where the chair lines up with it. Returns cells cleared.
+  std::size_t carve(double x0_m, double y0_m, double x1_m, double y1_m) noexcept;
   // True if the straight segment between two map points crosses no inflated cell.
   [[nodiscard]] bool line_of_sight(double x0_m, double y0_m, double x1_m, double y1_m) const noexcept;
   [[nodiscard]] const GridCounters& counters() const noexcept { return counters_; }

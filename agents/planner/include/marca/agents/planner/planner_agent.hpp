@@ -37,7 +37,10 @@ struct Plan {
 
 struct PlannerConfig {
   RouteCosts costs{};
-  double chair_radius_m{0.40};
+  // Grid inflation: the chair's half width plus the Sentry's side margin and a
+  // little, so a tracked path keeps the footprint clear of walls.
+  double chair_radius_m{0.80};
+  double door_channel_extra_m{0.2};  // the carved channel runs this far beyond the inflation
   double propose_within{0.15};     // second route within 15 % of the best: ask the person
   bool interactive{true};
   std::uint8_t max_replans{2};

@@ -95,6 +95,9 @@ class PlaceTable {
   // already used (exact) or the parent index is not an existing place.
   [[nodiscard]] std::uint8_t add(std::string_view name, PlaceKind kind, double x_m, double y_m,
                                  double theta_rad, std::uint8_t parent = kNoIndex) noexcept;
+  // Re-parents a place (files may name a parent declared after the child, and
+  // indices must stay in file order). False for a bad index or a cycle.
+  [[nodiscard]] bool set_parent(std::uint8_t index, std::uint8_t parent) noexcept;
   // Exact match first, else the first case-insensitive match; kNoIndex if none.
   [[nodiscard]] std::uint8_t find(std::string_view label) const noexcept;
   [[nodiscard]] const Place* get(std::uint8_t index) const noexcept {
