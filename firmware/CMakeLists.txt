@@ -1,8 +1,9 @@
 # firmware/: marca is the host tool (subcommands); marca-fw (firmware/fw) is the
 # controller the chair runs and links no simulator code; firmware/core is the
-# controller composition both of them host; firmware/simrun hosts it on the
+# controller composition both of them host, firmware/team the MARCA agents in
+# its agents slot; firmware/simrun hosts it on the
 # simulator for `marca sim` (host tool only).
-foreach(sub core fw simrun experiment)
+foreach(sub core team fw simrun experiment)
   if(sub STREQUAL "simrun" AND NOT TARGET marca::sim)
     continue()  # the chair build (MARCA_WITH_SIM=OFF) has no simulator
   endif()
@@ -39,7 +40,7 @@ target_link_libraries(marca PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Th
 # Link every MARCA library the tree provides (each folder adds its own).
 foreach(lib marca::rt marca::acl marca::hal_api marca::can marca::canopen marca::devices
             marca::sniff marca::agents marca::canhal marca::controller marca::sim
-            marca::sim_world marca::sim_devices marca::hmi marca::sim_human marca::sim_runner)
+            marca::sim_world marca::sim_devices marca::hmi marca::sim_human marca::team marca::sim_runner)
   if(TARGET ${lib})
     target_link_libraries(marca PRIVATE ${lib})
   endif()

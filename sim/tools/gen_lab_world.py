@@ -47,7 +47,7 @@ DOORS = [
     ("door-seminar", ("corridor-1", "seminar room"), "h", 12.0, 6.0, 7.2, "open", False, False),
     ("door-printer", ("corridor-1", "printer room"), "h", 12.0, 16.0, 17.0, "open", False, False),
     ("door-cristina", ("corridor-1", "Cristina's office"), "h", 12.0, 22.5, 23.5, "open", False, False),
-    ("door-ana", ("corridor-2", "Ana's office"), "v", 26.0, 20.5, 21.5, "open", False, False),
+    ("door-ana", ("corridor-2", "Ana's office"), "v", 26.0, 20.4, 21.6, "open", False, False),
     ("door-workshop", ("corridor-2", "workshop"), "v", 28.0, 15.0, 16.2, "open", False, True),
     ("door-elevator", ("corridor-2", "elevator"), "v", 28.0, 22.0, 23.0, "closed", False, True),
 ]

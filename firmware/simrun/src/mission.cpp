@@ -34,6 +34,9 @@
 #include "marca/simrun/bridge_port.hpp"
 #include "marca/simrun/grid_path.hpp"
 #include "marca/simrun/outputs.hpp"
+#include "marca/agents/cas/selector.hpp"
+#include "marca/team/team.hpp"
+#include "marca/team/world_files.hpp"
 
 namespace marca::simrun {
 
@@ -145,10 +148,9 @@ class TapPort final : public hal::CanPort {
   FrameRecorder* rec_;
 };
 
-// The ACL bus whose tap feeds acl.log. No agents are registered yet (they
-// arrive with the agents issue and will send on this bus); the tap and the
-// writer are wired so acl.log fills as soon as they do.
-using MissionAclBus = acl::AclBus<16, 4, 32>;
+// UTC of loop time 0 in the simulator (2026-12-13T00:00:00Z): a fixed epoch
+// so the :X-timestamp of every message, and so acl.log, is the same each run.
+constexpr std::int64_t kSimEpochMs = 1'797'120'000'000;
 
 // ---------------------------------------------------------------------------
 // Inputs
@@ -409,33 +411,6 @@ class Mission {
       res.error = err;
       return false;
     }
-    // Routes for the go-to commands (stand-in for the Planner agent): each
-    // from where the previous one ends.
-    sim::Point2 from{sc.start.x_m, sc.start.y_m};
-    for (const sim::UserCommand& c : sc.commands) {
-      Command cmd{to_ns(c.at_s), c.kind, {}};
-      if (c.kind == sim::CommandKind::kGoTo) {
-        const sim::Place* p = in_.places.find_place(c.target);
-        GridPath path;
-        if (!plan_grid_path(in_.map.grid, field_, from, {p->pose.x_m, p->pose.y_m}, {}, path, err)) {
-          res.exit_code = 2;
-          res.error = "no route to \"" + c.target + "\": " + err;
-          return false;
-        }
-        std::vector<std::array<sim::Point2, 2>> doors;
-        for (const sim::Door& d : in_.places.doors) doors.push_back(d.segment);
-        straighten_through_doors(path.points, doors);
-        summary_.path_length_m += path.length_m;
-        for (const sim::Point2& q : path.points) {
-          char b[64];
-          std::snprintf(b, sizeof b, "%.3f,%.3f\n", q.x_m, q.y_m);
-          route_csv_ += b;
-        }
-        cmd.path = std::move(path.points);
-        from = {p->pose.x_m, p->pose.y_m};
-      }
-      commands_.push_back(std::move(cmd));
-    }
     for (const sim::FaultInjection& f : sc.faults) {
       FaultRecord r;
       r.at_s = f.at_s;
@@ -443,10 +418,6 @@ class Mission {
       r.kind = sim::to_string(f.kind);
       r.target = target_name(f.target);
       summary_.faults.push_back(r);
-    }
-    {
-      std::ofstream route(res.out_dir + "/route.csv");
-      route << "x_m,y_m\n" << route_csv_;
     }
     summary_.scenario = sc.name;
     summary_.goal = sc.goal;
@@ -471,12 +442,6 @@ class Mission {
   }
 
  private:
-  struct Command {
-    std::int64_t at_ns;
-    sim::CommandKind kind;
-    std::vector<sim::Point2> path;
-  };
-
   // ---- lockstep
   static void sleep_hook(void* ctx, std::int64_t /*from_ns*/, std::int64_t to_ns) noexcept {
     auto* self = static_cast<Mission*>(ctx);
@@ -490,9 +455,14 @@ class Mission {
     TapPort port(*sim_->controller_node, clock, capture_.active() ? &capture_ : nullptr);
     hal::canhal::CanHal hal(port, clock);
     controller::Controller ctl(hal, clock, controller_config(sim_->world));
-    PathFollower follower;
-    load_routes(follower);
-    ctl.set_planner(&follower);
+    std::string err;
+    if (!make_team(err)) {
+      res.exit_code = 2;
+      res.error = err;
+      return;
+    }
+    team::Team& tm = *team_;
+    ctl.set_planner(&tm);
     const hal::LifecycleResult started = ctl.start();
     if (!started.ok) {
       res.exit_code = 1;
@@ -503,23 +473,13 @@ class Mission {
     t0_ns_ = sim_->now_ns;
     schedule_faults();
     const std::int64_t end_ns = t0_ns_ + to_ns(in_.scenario.duration_s);
-    std::uint64_t last_planner = 0;
     std::uint64_t last_joystick = 0;
     std::int64_t next_row_ns = t0_ns_;
     const std::int64_t row_ns = std::max<std::int64_t>(kMsNs, to_ns(o_.trajectory_period_s));
-    std::size_t next_cmd = 0;
     std::size_t freeze_idx = 0;
-    MissionAclBus acl_bus;
-    acl_bus.enable_tap(true);
-    acl_bus.seal();
     while (true) {
       const std::int64_t now = sim_->now_ns;
       const std::int64_t t = now - t0_ns_;
-      // Spoken commands (the agents will take them from the HMI channel).
-      while (next_cmd < commands_.size() && t >= commands_[next_cmd].at_ns) {
-        apply_command(commands_[next_cmd], follower);
-        ++next_cmd;
-      }
       // Controller freeze: the controller's loop does not run, the world goes on.
       while (freeze_idx < in_.scenario.faults.size()) {
         const sim::FaultInjection& f = in_.scenario.faults[freeze_idx];
@@ -544,21 +504,23 @@ class Mission {
         res.error = "the executive refused a cycle";
         return;
       }
-      // What the controller did this cycle (the skill unit hook: the agents
-      // will name the active skill unit; until then, the controller's mode).
+      // The planner lane, between cycles: deterministic in lockstep (marca-fw
+      // gives it a thread of its own).
+      tm.step_planner(clock.now_ns());
+      record_plan();
+      // What drove the chair this cycle: the Navigational Agent's skill unit,
+      // the person's stick, or nothing.
       const auto& dc = ctl.drive_counters();
-      const char* skill = "idle";
+      std::string_view skill = tm.active_skill();
       if (ctl.safety().stopped()) skill = "stopped";
-      else if (dc.joystick_cycles != last_joystick) skill = "joystick";
-      else if (dc.planner_cycles != last_planner && follower.active() && !follower.arrived()) skill = "go-to-point";
-      else if (ctl.safety().hold()) skill = "hold";
-      last_planner = dc.planner_cycles;
+      else if (tm.sequencer().blocked()) skill = "blocked";
+      else if (dc.joystick_cycles != last_joystick && skill != "human") skill = "joystick";
       last_joystick = dc.joystick_cycles;
       add_skill_time(skill, static_cast<double>(ctl.config().period_us) * 1e-6);
       CtlView view{ctl.safety().stopped(), std::string_view(ctl.safety().reason()), ctl.safety().counters().stops};
       observe_sim(view);
-      // acl.log: every message the agents exchanged this cycle.
-      drain_acl(acl_bus, to_s(sim_->now_ns - t0_ns_));
+            // acl.log: every message the agents exchanged this cycle, and the SKB changes.
+      drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
       if (sim_->now_ns >= next_row_ns) {
         write_row(skill, min_range(ctl.snapshot()));
         next_row_ns += row_ns;
@@ -566,13 +528,7 @@ class Mission {
       // The person presses "confirm" after a latched stop, once the chair stands.
       handle_latched(ctl);
       progress(sim_->now_ns - t0_ns_);
-      if (follower.arrived() && std::fabs(sim_->world.twist().vx_mps) < kStandstillMps) {
-        if (arrived_ns_ == 0) arrived_ns_ = sim_->now_ns;
-        if (sim_->now_ns - arrived_ns_ >= to_ns(o_.settle_s)) {
-          judge_arrival();
-          break;
-        }
-      }
+      if (mission_over(tm, ctl)) break;
       if (stopped_since_ns_ != 0 && sim_->now_ns - stopped_since_ns_ >= to_ns(o_.stopped_end_s)) {
         summary_.stop_reason = "safety stop: " + std::string(ctl.safety().reason());
         break;
@@ -588,8 +544,143 @@ class Mission {
     summary_.safety_stops = ctl.safety().counters().stops;
     summary_.final_safety_reason = std::string(ctl.safety().reason());
     summary_.final_hal_reason = std::string(hal.reason());
+    collect_team_figures(tm);
     (void)ctl.stop();
+    drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
     end_progress();
+  }
+
+  // ---- the agents
+
+  bool make_team(std::string& err) {
+    world_ = team::world_from_sim(in_.map, in_.places, err);
+    if (world_ == nullptr) return false;
+    team::TeamConfig tc;
+    const sim::ChairParams& chair = sim_->world.chair();
+    tc.nav.wheel_radius_m = chair.wheel_radius_m;
+    tc.sentry.wheel_radius_m = chair.wheel_radius_m;
+    tc.sentry.track_m = chair.track_m;
+    tc.world_modeller.odometry.wheel_radius_m = chair.wheel_radius_m;
+    tc.world_modeller.odometry.track_m = chair.track_m;
+    const agents::world::DoorTable& doors = world_->model.doors;
+    for (std::size_t d = 0; d < doors.size(); ++d) {
+      const agents::world::Door* door = doors.get(static_cast<std::uint8_t>(d));
+      if (tc.sentry.door_count < tc.sentry.doors.size()) {
+        tc.sentry.doors[tc.sentry.door_count++] = {door->x0_m, door->y0_m, door->x1_m, door->y1_m};
+      }
+      if (door->critical && tc.factors.critical_door_count < tc.factors.critical_doors.size()) {
+        tc.factors.critical_doors[tc.factors.critical_door_count++] = {{door->x0_m, door->y0_m},
+                                                                      {door->x1_m, door->y1_m}};
+      }
+    }
+    tc.utc_offset_ms = kSimEpochMs;
+    team_ = team::Team::make(world_->model, tc);
+    const sim::Pose2 st = in_.scenario.start;
+    if (const char* why = team_->configure({st.x_m, st.y_m, st.theta_rad})) {
+      err = std::string("the agents could not be set up: ") + why;
+      return false;
+    }
+    if (o_.nav_selector != nullptr) team_->navigational().set_selector(*o_.nav_selector);
+    return true;
+  }
+
+  // The planner's newest plan: its grid legs become route.csv.
+  void record_plan() {
+    const std::uint32_t made = team_->planner().planner_counters().plans_made;
+    if (made == plans_recorded_) return;
+    plans_recorded_ = made;
+    const agents::planner::Plan& p = team_->planner().plan();
+    route_csv_.clear();
+    summary_.path_length_m = 0.0;
+    for (std::size_t k = 0; k < p.count; ++k) {
+      const agents::planner::GridPath& g = p.steps[k].path;
+      summary_.path_length_m += g.length_m;
+      for (std::size_t i = 0; i < g.count; ++i) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%.3f,%.3f\n", g.points[i].x_m, g.points[i].y_m);
+        route_csv_ += b;
+      }
+    }
+  }
+
+  // Ends the run when the person's goal is done (and the chair settled), when
+  // it failed, or when the person stopped/cancelled it and nothing moves.
+  template <typename Ctl>
+  bool mission_over(team::Team& tm, Ctl& ctl) {
+    const auto& ac = tm.agenda().agenda_counters();
+    const bool still = std::fabs(sim_->world.twist().vx_mps) < kStandstillMps;
+    if (ac.done > 0 && !tm.agenda().busy() && still) {
+      if (arrived_ns_ == 0) arrived_ns_ = sim_->now_ns;
+      if (sim_->now_ns - arrived_ns_ >= to_ns(o_.settle_s)) {
+        judge_arrival();
+        return true;
+      }
+      return false;
+    }
+    if (ac.failed > 0 && !tm.agenda().busy() && tm.agenda().queued() == 0 && still && !ctl.safety().stopped()) {
+      summary_.stop_reason = "mission failed (the agents gave up)";
+      return true;
+    }
+    const bool halted = (ac.cancelled > 0 || tm.agenda().stopped()) && !tm.agenda().busy();
+    if (halted && still) {
+      if (halted_ns_ == 0) halted_ns_ = sim_->now_ns;
+      if (sim_->now_ns - halted_ns_ >= to_ns(2.0)) {
+        summary_.stop_reason = tm.agenda().stopped() ? "stopped by the person" : "cancelled by the person";
+        return true;
+      }
+    } else {
+      halted_ns_ = 0;
+    }
+    return false;
+  }
+
+  void collect_team_figures(team::Team& tm) {
+    auto& nav = tm.navigational();
+    summary_.human_interventions = nav.human().interventions() + tm.manipulation().human_unit().counters().prompts;
+    const agents::cas::SelectorLog& log = nav.selector_log();
+    summary_.decisions = log.size() + log.overwritten();
+    summary_.unit_choices.clear();
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const agents::cas::SelectorLogEntry& e = log.at(i);
+      const agents::cas::SkillUnit* u = nullptr;
+      std::string name = "none";
+      (void)u;
+      if (e.unit < 4) name = std::string(unit_name(nav, e.unit));
+      bool found = false;
+      for (auto& [n, c] : summary_.unit_choices) {
+        if (n == name) {
+          ++c;
+          found = true;
+        }
+      }
+      if (!found) summary_.unit_choices.emplace_back(name, 1);
+    }
+    summary_.agents_healthy = true;
+    summary_.task_facts_left = 0;
+    summary_.active_units_left = 0;
+    summary_.open_conversations_left = 0;
+    for (agents::cas::CasAgent* a : tm.all()) {
+      summary_.agents_healthy = summary_.agents_healthy && a->healthy();
+      for (std::size_t i = 0; i < a->skb().size(); ++i) {
+        const agents::cas::Fact& f = a->skb().at(i);
+        if (f.pred == agents::cas::Predicate::kAgent) continue;  // capabilities name kinds, not tasks
+        const std::string_view h = agents::cas::head_of(a->skb().terms().view(f.term));
+        if (h == "plan" || h == "execute-plan" || h == "go-to" || h == "open-door" || h == "confirm-route" ||
+            h == "follow-path" || h == "stop") {
+          ++summary_.task_facts_left;
+        }
+      }
+      if (a->active_action() != agents::cas::kNoTerm) ++summary_.active_units_left;
+      summary_.open_conversations_left += a->iai().open_count();
+    }
+  }
+  static std::string_view unit_name(agents::navigational::NavigationalAgent& nav, std::uint8_t unit) {
+    switch (unit) {
+      case 0: return nav.deliberative().name();
+      case 1: return nav.reactive().name();
+      case 2: return nav.human().name();
+      default: return "stop";
+    }
   }
 
   struct CtlView {
@@ -625,27 +716,6 @@ class Mission {
     char b[160];
     std::snprintf(b, sizeof b, "controller reports arrival %.2f m from the goal (odometry drift)", d);
     summary_.stop_reason = summary_.arrived ? "arrived" : b;
-  }
-
-  void load_routes(PathFollower& follower) {
-    for (const Command& c : commands_) {
-      if (c.kind == sim::CommandKind::kGoTo) {
-        std::vector<double> clearance;
-        for (const sim::Point2& p : c.path) clearance.push_back(field_.clearance_m(p));
-        (void)follower.add_path(c.path, clearance);
-      }
-    }
-    // Odometry starts at zero where the chair stands: the start pose.
-    follower.set_origin(in_.scenario.start);
-  }
-
-  void apply_command(const Command& c, PathFollower& follower) {
-    if (c.kind == sim::CommandKind::kGoTo) {
-      (void)follower.select(route_index_++);
-      arrived_ns_ = 0;
-    } else {
-      follower.cancel();
-    }
   }
 
   static double min_range(const hal::SensorSnapshot& s) {
@@ -745,9 +815,10 @@ class Mission {
     }
   }
 
-  void drain_acl(MissionAclBus& bus, double t_s) {
+  void drain_acl(team::Team& tm, double t_s) {
     acl::AclMessage m{};
-    for (acl::Lane lane = 0; lane < MissionAclBus::kLanes; ++lane) {
+    team::TeamBus& bus = tm.bus();
+    for (acl::Lane lane = 0; lane < team::TeamBus::kLanes; ++lane) {
       while (bus.drain_tap(lane, m)) acl_ << format_acl_line(t_s, acl::to_string(m, bus.directory()));
     }
   }
@@ -806,6 +877,10 @@ class Mission {
     if (summary_.stop_reason.empty()) summary_.stop_reason = "duration";
     traj_.close();
     acl_.close();
+    if (o_.write_files) {
+      std::ofstream route(res.out_dir + "/route.csv");
+      route << "x_m,y_m\n" << route_csv_;
+    }
     {
       std::ofstream js(res.out_dir + "/summary.json");
       js << format_summary_json(summary_);
@@ -831,7 +906,10 @@ class Mission {
   Inputs& in_;
   sim::DistanceField field_;
   std::unique_ptr<SimSide> sim_;
-  std::vector<Command> commands_;
+  std::unique_ptr<team::WorldFiles> world_;
+  std::unique_ptr<team::Team> team_;
+  std::uint32_t plans_recorded_{0};
+  std::int64_t halted_ns_{0};
   MissionSummary summary_;
   CaptureSink capture_;
   std::ofstream traj_;
@@ -843,7 +921,6 @@ class Mission {
   std::int64_t still_since_ns_{0};
   std::int64_t next_reset_ns_{0};
   std::uint64_t resets_asked_{0};
-  std::size_t route_index_{0};
   std::string route_csv_;
   double next_progress_s_{0.0};
   int tty_{-1};
@@ -855,35 +932,7 @@ class Mission {
 // The trajectory's skill column comes from the simulator side here (the
 // controller's own state belongs to its thread): "stopped" when a drive is
 // not enabled, "joystick" when the person deflects the stick, "go-to-point"
-// while the follower drives.
-
-class RtFollower final : public controller::MotionPlanner {
- public:
-  explicit RtFollower(PathFollower& f) : f_(f) {}
-  bool plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s, std::int64_t now_ns,
-            controller::Twist& out) noexcept override {
-    const int want = request_.load(std::memory_order_acquire);
-    if (want != seen_) {
-      seen_ = want;
-      if (want > 0) {
-        (void)f_.select(static_cast<std::size_t>(want - 1));
-      } else {
-        f_.cancel();
-      }
-    }
-    const bool r = f_.plan(pose, s, now_ns, out);
-    driving_.store(f_.active() && !f_.arrived(), std::memory_order_release);
-    arrived_.store(f_.arrived(), std::memory_order_release);
-    return r;
-  }
-  std::atomic<int> request_{0};  // 1-based path index, -1 cancel
-  std::atomic<bool> driving_{false};
-  std::atomic<bool> arrived_{false};
-
- private:
-  PathFollower& f_;
-  int seen_{0};
-};
+// while the agents drive.
 
 }  // namespace
 
@@ -893,10 +942,14 @@ void Mission::run_realtime(MissionResult& res) {
   BridgePort bridge;
   hal::canhal::CanHal hal(bridge, clock);
   controller::Controller ctl(hal, clock, controller_config(sim_->world));
-  PathFollower follower;
-  load_routes(follower);
-  RtFollower rtf(follower);
-  ctl.set_planner(&rtf);
+  std::string err;
+  if (!make_team(err)) {
+    res.exit_code = 2;
+    res.error = err;
+    return;
+  }
+  team::Team& tm = *team_;
+  ctl.set_planner(&tm);
   std::atomic<bool> stop_ctl{false};
   std::atomic<bool> stop_sim{false};
   std::atomic<int> ctl_state{0};  // 0 starting, 1 running, 2 start failed
@@ -915,14 +968,22 @@ void Mission::run_realtime(MissionResult& res) {
     ctl_state.store(1, std::memory_order_release);
     (void)ctl.run(stop_ctl);
   });
+  // The planner lane: its own thread, off the loop, every 10 ms.
+  std::thread planner_thread([&] {
+    rt::MonotonicClock pc;
+    std::int64_t n = pc.now_ns();
+    while (!stop_ctl.load(std::memory_order_acquire)) {
+      n += 10 * kMsNs;
+      (void)pc.sleep_until(n);
+      if (ctl_state.load(std::memory_order_acquire) == 1) tm.step_planner(pc.now_ns());
+    }
+  });
   // The simulator thread is this one: 1 ms steps paced by the wall clock.
   rt::MonotonicClock sim_clock;
   const std::int64_t wall0 = sim_clock.now_ns();
   std::int64_t next = wall0;
   bool mission_started = false;
   std::int64_t end_ns = 0;
-  std::size_t next_cmd = 0;
-  int go_index = 0;
   std::vector<bool> froze(in_.scenario.faults.size(), false);
   std::int64_t next_row_ns = 0;
   const std::int64_t row_ns = std::max<std::int64_t>(kMsNs, to_ns(o_.trajectory_period_s));
@@ -951,14 +1012,6 @@ void Mission::run_realtime(MissionResult& res) {
       continue;
     }
     const std::int64_t t = sim_->now_ns - t0_ns_;
-    while (next_cmd < commands_.size() && t >= commands_[next_cmd].at_ns) {
-      if (commands_[next_cmd].kind == sim::CommandKind::kGoTo) {
-        rtf.request_.store(++go_index, std::memory_order_release);
-      } else {
-        rtf.request_.store(-1, std::memory_order_release);
-      }
-      ++next_cmd;
-    }
     for (std::size_t i = 0; i < in_.scenario.faults.size(); ++i) {
       const sim::FaultInjection& f = in_.scenario.faults[i];
       if (f.kind == FaultKind::kControllerFreeze && !froze[i] && t >= to_ns(f.at_s)) {
@@ -968,11 +1021,12 @@ void Mission::run_realtime(MissionResult& res) {
     }
     const bool drives_stopped = drive_stopped_itself(sim_->devices);
     observe_sim(CtlView{});
+    drain_acl(tm, to_s(t));  // the tap rings: one consumer, this thread
     const char* skill = "idle";
     const hal::JoystickState& js = sim_->devices.user_input().joystick();
     if (drives_stopped) skill = "stopped";
     else if (std::hypot(static_cast<double>(js.x), static_cast<double>(js.y)) > 0.05) skill = "joystick";
-    else if (rtf.driving_.load(std::memory_order_acquire)) skill = "go-to-point";
+    else if (tm.status().driving.load(std::memory_order_acquire)) skill = "agents";
     add_skill_time(skill, 0.001);
     if (sim_->now_ns >= next_row_ns) {
       write_row(skill, 0.0);
@@ -980,7 +1034,7 @@ void Mission::run_realtime(MissionResult& res) {
     }
     progress(t);
     const bool still = std::fabs(sim_->world.twist().vx_mps) < kStandstillMps;
-    if (rtf.arrived_.load(std::memory_order_acquire) && still) {
+    if (tm.status().done.load(std::memory_order_acquire) > 0 && still) {
       if (arrived_ns_ == 0) arrived_ns_ = sim_->now_ns;
       if (sim_->now_ns - arrived_ns_ >= to_ns(o_.settle_s)) {
         judge_arrival();
@@ -1008,6 +1062,7 @@ void Mission::run_realtime(MissionResult& res) {
   // until the controller thread is done running cycles.
   stop_sim.store(false);
   ctl_thread.join();
+  planner_thread.join();
   end_progress();
   if (ctl_state.load() == 2 || !mission_started) {
     res.exit_code = 1;
@@ -1019,6 +1074,8 @@ void Mission::run_realtime(MissionResult& res) {
   summary_.safety_stops = ctl.safety().counters().stops;
   summary_.final_safety_reason = std::string(ctl.safety().reason());
   summary_.final_hal_reason = std::string(hal.reason());
+  collect_team_figures(tm);  // the controller and planner threads have ended
+  drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
   for (FaultRecord& f : summary_.faults) {
     if (f.stopped && f.reaction.rfind("drives stopped", 0) != 0) continue;
     if (f.stopped && ctl.safety().counters().stops > 0 && f.reaction.empty()) f.reaction = summary_.final_safety_reason;

@@ -88,6 +88,16 @@ std::string format_summary_json(const MissionSummary& s) {
   for (const auto& [name, t] : s.skill_time_s) skills[name] = round_to(t, 3);
   j["skill_time_s"] = skills;
   j["total_reward"] = s.total_reward;
+  j["decisions"] = s.decisions;
+  {
+    nlohmann::ordered_json u = nlohmann::ordered_json::object();
+    for (const auto& [name, n] : s.unit_choices) u[name] = n;
+    j["unit_choices"] = u;
+  }
+  j["agents"] = {{"healthy", s.agents_healthy},
+                 {"task_facts_left", s.task_facts_left},
+                 {"active_units_left", s.active_units_left},
+                 {"open_conversations_left", s.open_conversations_left}};
   auto faults = nlohmann::ordered_json::array();
   for (const FaultRecord& f : s.faults) {
     faults.push_back({{"at_s", round_to(f.at_s, 3)},

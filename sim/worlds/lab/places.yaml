@@ -132,7 +132,7 @@ doors:
     opener: false
   - name: "door-ana"
     between: ["corridor-2", "Ana's office"]
-    segment: [[26.00, 20.50], [26.00, 21.50]]
+    segment: [[26.00, 20.40], [26.00, 21.60]]
     state: open
     critical: false
     opener: false

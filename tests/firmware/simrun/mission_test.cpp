@@ -5,6 +5,8 @@
 // are simulated.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -61,14 +63,69 @@ TEST(SimRunner, DefaultMissionArrivesWithoutCollisions) {
   EXPECT_EQ(s["stop_reason"], "arrived");
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
   EXPECT_GT(s["distance_m"].get<double>(), 25.0);
-  EXPECT_GT(s["skill_time_s"]["go-to-point"].get<double>(), 20.0);
-  EXPECT_EQ(s["total_reward"], 0.0);
+  // The agents drove: the Navigational Agent's deliberative unit most of the way.
+  EXPECT_GT(s["skill_time_s"]["deliberative"].get<double>(), 20.0) << s["skill_time_s"].dump();
+  EXPECT_GT(s["decisions"].get<int>(), 0);
+  EXPECT_TRUE(s["agents"]["healthy"].get<bool>());
+  EXPECT_EQ(s["agents"]["task_facts_left"], 0) << s["agents"].dump();
   EXPECT_TRUE(s.contains("human_interventions"));
   EXPECT_TRUE(s.contains("min_clearance_m"));
-  EXPECT_TRUE(fs::exists(dir + "/acl.log"));
   const std::string csv = slurp(dir + "/trajectory.csv");
   EXPECT_EQ(csv.rfind("t_s,x_m,y_m,theta_rad,v_mps,w_rad_s,skill,min_range_m\n", 0), 0u);
-  EXPECT_NE(csv.find(",go-to-point,"), std::string::npos);
+  EXPECT_NE(csv.find(",deliberative,"), std::string::npos);
+  // acl.log: the paper's conversation, Agenda -> Planner -> Plan Sequencer ->
+  // Navigational, with the World Modeller asked on the way, all timestamped.
+  const std::string acl = slurp(dir + "/acl.log");
+  EXPECT_NE(acl.find("(request :sender (agent-identifier :name agenda) :receiver (set (agent-identifier :name planner)) "
+                     ":content (plan (go-to \"Ana's office\"))"),
+            std::string::npos);
+  EXPECT_NE(acl.find("(query-ref :sender (agent-identifier :name planner) :receiver (set (agent-identifier :name "
+                     "world-modeller))"),
+            std::string::npos);
+  EXPECT_NE(acl.find("(request :sender (agent-identifier :name planner) :receiver (set (agent-identifier :name "
+                     "plan-sequencer)) :content (execute-plan"),
+            std::string::npos);
+  EXPECT_NE(acl.find("(request :sender (agent-identifier :name plan-sequencer) :receiver (set (agent-identifier "
+                     ":name navigational)) :content (go-to"),
+            std::string::npos);
+  EXPECT_NE(acl.find("(inform :sender (agent-identifier :name planner) :receiver (set (agent-identifier :name "
+                     "agenda)) :content (done (plan (go-to \"Ana's office\")))"),
+            std::string::npos);
+  EXPECT_NE(acl.find(":X-timestamp 2026"), std::string::npos);
+}
+
+// The paper's Figure 8: "stop" during the second elementary action. The
+// cancel chains Agenda -> Planner -> Plan Sequencer -> Navigational, the chair
+// stops and nothing of the task remains in any SKB.
+TEST(SimRunner, AbortCancelsTheChainAndNothingRemains) {
+  const std::string dir = out_dir("abort");
+  const MissionResult r = run_mission(options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/abort.yaml", dir));
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const nlohmann::json s = summary(dir);
+  EXPECT_FALSE(s["arrived"].get<bool>());
+  EXPECT_EQ(s["collisions"], 0);
+  EXPECT_LT(std::fabs(s["final_speed_mps"].get<double>()), 0.02);
+  EXPECT_EQ(s["agents"]["task_facts_left"], 0) << s["agents"].dump();
+  EXPECT_EQ(s["agents"]["active_units_left"], 0);
+  EXPECT_EQ(s["agents"]["open_conversations_left"], 0);
+  EXPECT_TRUE(s["agents"]["healthy"].get<bool>());
+  const std::string acl = slurp(dir + "/acl.log");
+  const auto cancel = [&](const char* from, const char* to) {
+    return acl.find(std::string("(cancel :sender (agent-identifier :name ") + from +
+                    ") :receiver (set (agent-identifier :name " + to + "))");
+  };
+  const std::size_t a = cancel("agenda", "planner");
+  const std::size_t b = cancel("planner", "plan-sequencer");
+  const std::size_t c = cancel("plan-sequencer", "navigational");
+  ASSERT_NE(a, std::string::npos) << "no cancel agenda -> planner";
+  ASSERT_NE(b, std::string::npos) << "no cancel planner -> plan-sequencer";
+  ASSERT_NE(c, std::string::npos) << "no cancel plan-sequencer -> navigational";
+  EXPECT_LT(a, b);
+  EXPECT_LT(b, c);
+  // The stop came during the second elementary action: the first was done.
+  EXPECT_NE(acl.find("(inform :sender (agent-identifier :name navigational) :receiver (set (agent-identifier :name "
+                     "plan-sequencer)) :content (done (go-to \"corridor-1\"))"),
+            std::string::npos);
 }
 
 TEST(SimRunner, SameSeedGivesByteIdenticalOutputsAndAnotherSeedDiffers) {

@@ -110,6 +110,13 @@ struct MissionSummary {
   std::uint64_t decisions{0};        // Smart Selector decisions (decision steps)
   std::vector<std::pair<std::string, std::uint64_t>> unit_choices;  // per skill unit: decisions that picked it
   std::vector<FaultRecord> faults;
+  bool agents_healthy{true};  // no agent overflowed a bounded table (CasAgent::healthy)
+  // At the end of the run, over every agent: SKB facts about a task's actions
+  // (plan, execute-plan, go-to, open-door, confirm-route, follow-path, stop),
+  // running skill units and open conversations. 0 = nothing of the task remains.
+  std::uint64_t task_facts_left{0};
+  std::uint64_t active_units_left{0};
+  std::uint64_t open_conversations_left{0};
   std::uint64_t cycles{0};
   std::uint64_t safety_stops{0};
   std::string final_safety_reason;
