@@ -40,3 +40,9 @@ marca_add_fuzzer(fuzz_drive ${_t}/sim/devices/fuzz_drive.cpp LIBS marca::sim_dev
 marca_add_fuzzer(fuzz_canhal ${_t}/hal/canhal/fuzz_canhal.cpp LIBS marca::canhal marca::can
   INCLUDES ${_t}/hal/canhal)
 marca_add_fuzzer(fuzz_fw_config ${_t}/firmware/fuzz_fw_config.cpp LIBS marca::controller)
+marca_add_fuzzer(fuzz_seqdiag ${_t}/fuzz/fuzz_seqdiag.cpp LIBS marca::seqdiag INCLUDES ${_t}/firmware/seqdiag)
+marca_add_fuzzer(fuzz_cas_bridge ${_t}/agents/cas/fuzz_cas_bridge.cpp LIBS marca::cas marca::acl)
+marca_add_fuzzer(fuzz_learner_file ${_t}/agents/learning/fuzz_learner_file.cpp LIBS marca::learning)
+if(TARGET marca::experiment)
+  marca_add_fuzzer(fuzz_experiment_shard ${_t}/firmware/experiment/fuzz_experiment_shard.cpp LIBS marca::experiment)
+endif()
