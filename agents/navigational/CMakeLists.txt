@@ -8,5 +8,5 @@ add_library(marca_navigational STATIC
 )
 add_library(marca::navigational ALIAS marca_navigational)
 target_include_directories(marca_navigational PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(marca_navigational PUBLIC marca::cas marca::acl marca::hal_api marca::hmi marca::world_types)
+target_link_libraries(marca_navigational PUBLIC marca::cas marca::acl marca::hal_api marca::hmi marca::world_types marca::learning)
 marca_defaults(marca_navigational STRICT)

@@ -106,6 +106,9 @@ struct PersonBody {
 
 struct World::Impl {
   dWorldID world{nullptr};
+  // One step threading implementation per world: ODE's shared default is not
+  // safe with worlds stepping in several threads (the experiment's --jobs).
+  dThreadingImplementationID threading{nullptr};
   dGeomID ground{nullptr};
   dJointGroupID contacts{nullptr};
   dBodyID chassis{nullptr};
@@ -160,7 +163,11 @@ struct World::Impl {
     if (ground != nullptr) dGeomDestroy(ground);
     if (ray != nullptr) dGeomDestroy(ray);
     if (contacts != nullptr) dJointGroupDestroy(contacts);
-    if (world != nullptr) dWorldDestroy(world);  // destroys bodies and joints
+    if (world != nullptr) {
+      dWorldSetStepThreadingImplementation(world, nullptr, nullptr);
+      dWorldDestroy(world);  // destroys bodies and joints
+    }
+    if (threading != nullptr) dThreadingFreeImplementation(threading);
   }
 };
 
@@ -169,6 +176,10 @@ World::World(const Map& map, const Places* places, const WorldConfig& config)
   ode_init_for_this_thread();
   Impl& m = *impl_;
   m.world = dWorldCreate();
+  m.threading = dThreadingAllocateSelfThreadedImplementation();
+  if (m.threading != nullptr) {
+    dWorldSetStepThreadingImplementation(m.world, dThreadingImplementationGetFunctions(m.threading), m.threading);
+  }
   dWorldSetGravity(m.world, 0, 0, -9.81);
   dWorldSetQuickStepNumIterations(m.world, config_.solver_iterations);
   dWorldSetAutoDisableFlag(m.world, 0);

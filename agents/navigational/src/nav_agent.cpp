@@ -241,6 +241,26 @@ NavigationalAgent::NavigationalAgent(cas::MessagePort& port, acl::AgentId me, ac
   (void)believe_capable(world, "label", true);
 }
 
+double NavigationalAgent::take_reward(bool arrived) noexcept {
+  const cas::SkillUnit* u = active_unit();
+  learning::NavAction a = learning::NavAction::kReactive;
+  if (u == &human_) a = learning::NavAction::kHuman;
+  else if (u == &deliberative_) a = learning::NavAction::kDeliberative;
+  else if (u != &reactive_) {
+    (void)reward_.take(a, 2, 2, false);  // the stop unit: nothing to learn
+    return 0.0;
+  }
+  const FactorValues& f = sh_.factors.values();
+  const double r = learning::nav_reward(reward_.take(a, static_cast<std::uint8_t>(f.robot_energy),
+                                                     static_cast<std::uint8_t>(f.human_energy), arrived));
+  total_reward_ += r;
+  return r;
+}
+
+double NavigationalAgent::step_reward() noexcept { return take_reward(false); }
+
+double NavigationalAgent::skill_reward(bool done) noexcept { return take_reward(done); }
+
 bool StopUnit::start(const cas::SkillParams& /*p*/, std::int64_t /*now_ms*/) noexcept {
   running_ = true;
   return true;
@@ -288,6 +308,23 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
                                                          : Point2{pose.x_m + std::cos(pose.theta_rad),
                                                                   pose.y_m + std::sin(pose.theta_rad)};
   (void)sh_.factors.update(s, pose, target, person_alerts, now_ms);
+  // This cycle's share of the reward period: progress toward the subgoal,
+  // the nearest return, the Sentry's stop.
+  if (active_action() != cas::kNoTerm && sh_.goal_set) {
+    const double d = distance_to_goal(sh_);
+    const double progress = last_goal_distance_m_ >= 0.0 ? last_goal_distance_m_ - d : 0.0;
+    last_goal_distance_m_ = d;
+    double nearest = 1e9;
+    for (std::size_t i = 0; i < s.laser.beam_count && i < s.laser.ranges_m.size(); ++i) {
+      const double r = static_cast<double>(s.laser.ranges_m[i]);
+      if (std::isfinite(r) && r >= 0.03 && r < nearest) nearest = r;
+    }
+    const double dt_s = last_cycle_ms_ > 0 ? static_cast<double>(now_ms - last_cycle_ms_) * 1e-3 : 0.0;
+    reward_.add_cycle(dt_s, progress, nearest, false, sentry_stop_);
+  } else {
+    last_goal_distance_m_ = -1.0;
+  }
+  last_cycle_ms_ = now_ms;
   sh_.out = NavTwist{};
   step(now_ms);
   if (sh_.fail_reason.data() != nullptr && active_action() != cas::kNoTerm) {

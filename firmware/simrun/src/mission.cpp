@@ -244,6 +244,15 @@ bool load_inputs(const MissionOptions& o, Inputs& in, std::string& error) {
     }
     sc.duration_s = *o.duration_s;
   }
+  if (o.tweak) {
+    // The caller's variant of the world (the experiment's start, goal, people,
+    // battery); everything below checks it again.
+    sim::ScenarioWorld w{std::move(in.scenario), std::move(in.map), std::move(in.places)};
+    o.tweak(w);
+    in.scenario = std::move(w.scenario);
+    in.map = std::move(w.map);
+    in.places = std::move(w.places);
+  }
   if (!sc.goal.empty() && in.places.find_place(sc.goal) == nullptr) {
     error = "unknown place label \"" + sc.goal + "\" (not in " + in.places.file + ")";
     return false;
@@ -639,6 +648,7 @@ class Mission {
     summary_.human_interventions = nav.human().interventions() + tm.manipulation().human_unit().counters().prompts;
     const agents::cas::SelectorLog& log = nav.selector_log();
     summary_.decisions = log.size() + log.overwritten();
+    summary_.total_reward = nav.total_reward();
     summary_.unit_choices.clear();
     for (std::size_t i = 0; i < log.size(); ++i) {
       const agents::cas::SelectorLogEntry& e = log.at(i);

@@ -206,6 +206,7 @@ controller::FilterVerdict Team::filter(const controller::Twist& wanted, const ha
   verdict_ = sentry_.cycle(s, pose, w, now_ns, utc_ms(now_ns));
   controller::FilterVerdict f{{verdict_.command.v_mps, verdict_.command.omega_rad_s}, verdict_.stop};
   if (verdict_.stop) ++counters_.sentry_reflex_cycles;
+  nav_.note_sentry_stop(verdict_.stop);
   if (seq_.blocked()) {
     // Stopped and blocked until every alert cleared and the person resumed.
     f.twist = controller::Twist{};

@@ -13,6 +13,7 @@
 
 #include "marca/acl/text.hpp"
 #include "marca/agents/cas/agent.hpp"
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/agents/navigational/factors.hpp"
 #include "marca/agents/navigational/pure_pursuit.hpp"
 #include "marca/agents/navigational/vfh.hpp"
@@ -194,8 +195,14 @@ class NavigationalAgent final : public cas::CasAgent {
   [[nodiscard]] DeliberativeUnit& deliberative() noexcept { return deliberative_; }
   [[nodiscard]] HumanUnit& human() noexcept { return human_; }
   [[nodiscard]] const NavShared& shared() const noexcept { return sh_; }
+  // The Sentry's reflex stopped the chair last cycle (a safety term of the reward).
+  void note_sentry_stop(bool stopped) noexcept { sentry_stop_ = stopped; }
+  // Sum of the reward (docs/learning.md) over every decision period so far.
+  [[nodiscard]] double total_reward() const noexcept { return total_reward_; }
 
  protected:
+  [[nodiscard]] double step_reward() noexcept override;
+  [[nodiscard]] double skill_reward(bool done) noexcept override;
   [[nodiscard]] cas::SelectorState selector_state() noexcept override { return sh_.factors.values().state(); }
   [[nodiscard]] bool feasible(acl::TermView) noexcept override;
 
@@ -205,6 +212,12 @@ class NavigationalAgent final : public cas::CasAgent {
   DeliberativeUnit deliberative_{sh_};
   HumanUnit human_{sh_};
   StopUnit stop_{sh_};
+  [[nodiscard]] double take_reward(bool arrived) noexcept;
+  learning::NavRewardAccumulator reward_{};
+  double total_reward_{0.0};
+  double last_goal_distance_m_{-1.0};
+  std::int64_t last_cycle_ms_{0};
+  bool sentry_stop_{false};
   cas::RuleSelector selector_{cas::SelectorRule{&cas::intuitive_navigation_rule}};
 };
 
