@@ -143,7 +143,7 @@ Result<Scenario> load_scenario(const std::string& path) {
     const YAML::Node people = doc.sequence_or_empty(root, "people");
     for (const auto& item : people) {
       doc.need_map(people, item, "a 'people' entry");
-      doc.only_keys(item, {"name", "start_s", "speed_mps", "radius_m", "loop", "path"}, "a person");
+      doc.only_keys(item, {"name", "start_s", "speed_mps", "radius_m", "loop", "yields", "path"}, "a person");
       PersonScript p;
       p.name = doc.text(item, "name");
       p.start_s = item["start_s"].IsDefined() ? time_field(doc, item, "start_s", s.duration_s) : 0.0;
@@ -152,6 +152,7 @@ Result<Scenario> load_scenario(const std::string& path) {
       p.radius_m = doc.number_or(item, "radius_m", 0.25);
       if (p.radius_m < 0.1 || p.radius_m > 1.0) doc.fail(item["radius_m"], "'radius_m' must be in 0.1..1.0");
       p.loop = doc.flag_or(item, "loop", false);
+      p.yields = doc.flag_or(item, "yields", true);
       p.path = doc.points(item, "path", 1);
       p.line = doc.line_of(item);
       for (const auto& other : s.people) {

@@ -102,6 +102,8 @@ struct PersonBody {
   std::vector<double> cumulative_m;  // path length at each vertex
   Point2 position{};
   bool touching{false};
+  double walked_m{0.0};   // along the path (a yielding person may have waited)
+  double last_t_s{-1.0};
 };
 
 struct World::Impl {
@@ -387,11 +389,44 @@ void World::set_wheel_torque_limit(std::size_t wheel, double nm) {
   dJointSetHingeParam(impl_->hinges[wheel], dParamFMax, std::max(nm, 0.0));
 }
 
+namespace {
+// The point `s` metres along a person's path (clamped to its ends).
+Point2 point_at(const PersonBody& p, double s) {
+  const auto& path = p.script.path;
+  if (path.size() < 2) return path.empty() ? Point2{} : path.front();
+  std::size_t k = 1;
+  while (k + 1 < p.cumulative_m.size() && p.cumulative_m[k] < s) ++k;
+  const double seg = p.cumulative_m[k] - p.cumulative_m[k - 1];
+  const double f = seg > 0.0 ? std::clamp((s - p.cumulative_m[k - 1]) / seg, 0.0, 1.0) : 0.0;
+  return {path[k - 1].x_m + f * (path[k].x_m - path[k - 1].x_m), path[k - 1].y_m + f * (path[k].y_m - path[k - 1].y_m)};
+}
+}  // namespace
+
 void World::update_people(double t_s) {
   for (auto& p : impl_->people) {
     const auto& path = p.script.path;
     const double total = p.cumulative_m.back();
     double s = t_s < p.script.start_s ? 0.0 : (t_s - p.script.start_s) * p.script.speed_mps;
+    if (p.script.yields) {
+      // Integrate the walk and hold it while the next step would come within
+      // 0.3 m of the chair's footprint (approximated by a circle around its
+      // centre, 0.25 m ahead of the axle, radius 0.65 m).
+      const double dt = p.last_t_s < 0.0 ? 0.0 : std::max(0.0, t_s - p.last_t_s);
+      p.last_t_s = t_s;
+      double next = t_s < p.script.start_s ? 0.0 : p.walked_m + dt * p.script.speed_mps;
+      if (next > 0.0 && impl_->chassis != nullptr) {
+        const dReal* cp = dBodyGetPosition(impl_->chassis);
+        const dReal* cr = dBodyGetRotation(impl_->chassis);
+        const double cx = cp[0] + 0.25 * cr[0];
+        const double cy = cp[1] + 0.25 * cr[4];
+        const Point2 ahead = point_at(p, std::min(next, total));
+        const double d_next = std::hypot(ahead.x_m - cx, ahead.y_m - cy);
+        const double d_now = std::hypot(p.position.x_m - cx, p.position.y_m - cy);
+        if (d_next < 0.65 + p.script.radius_m + 0.3 && d_next < d_now) next = p.walked_m;
+      }
+      p.walked_m = next;
+      s = next;
+    }
     bool moving = t_s >= p.script.start_s && total > 0.0;
     if (s >= total) {
       if (p.script.loop && total > 0.0) {

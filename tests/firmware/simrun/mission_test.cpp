@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
 #include <string>
 
@@ -128,6 +129,51 @@ TEST(SimRunner, AbortCancelsTheChainAndNothingRemains) {
             std::string::npos);
 }
 
+// The shipped scenarios of the agents issue, as a person would run them.
+nlohmann::json run_shipped(const std::string& name) {
+  const std::string dir = out_dir("shipped_" + name);
+  const MissionResult r = run_mission(options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml", dir));
+  EXPECT_EQ(r.exit_code, 0) << r.error;
+  return summary(dir);
+}
+
+TEST(SimRunnerScenario, LocalMinimumTrapIsPlannedAroundAndReached) {
+  const nlohmann::json s = run_shipped("local_minimum");
+  EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
+  EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
+}
+
+TEST(SimRunnerScenario, PersonCrossingIsNeverHit) {
+  // The walkers keep their scripts (they wait for the chair rather than walk
+  // through it); the chair must never touch them or a wall meanwhile.
+  const nlohmann::json s = run_shipped("person_crossing");
+  EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
+  EXPECT_TRUE(s["agents"]["healthy"].get<bool>());
+}
+
+TEST(SimRunnerScenario, CriticalBatteryMidMissionStopsAndBlocks) {
+  const nlohmann::json s = run_shipped("battery_critical");
+  EXPECT_FALSE(s["arrived"].get<bool>());
+  EXPECT_NE(s["stop_reason"].get<std::string>().find("battery"), std::string::npos) << s["stop_reason"];
+  EXPECT_LT(std::fabs(s["final_speed_mps"].get<double>()), 0.02);
+  EXPECT_EQ(s["collisions"], 0);
+}
+
+TEST(SimRunnerScenario, DriveFaultMidMissionStopsAndStaysBlocked) {
+  const nlohmann::json s = run_shipped("drive_fault");
+  EXPECT_FALSE(s["arrived"].get<bool>());
+  EXPECT_LT(std::fabs(s["final_speed_mps"].get<double>()), 0.02);
+  EXPECT_EQ(s["collisions"], 0);
+  // The Plan Sequencer holds the chair after the fault (the person never said resume).
+  EXPECT_GT(s["skill_time_s"]["blocked"].get<double>(), 5.0) << s["skill_time_s"].dump();
+}
+
+TEST(SimRunnerScenario, ClosedCriticalDoorAsksThePerson) {
+  const nlohmann::json s = run_shipped("critical_door");
+  EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
+  EXPECT_GE(s["human_interventions"].get<int>(), 1) << s.dump(2);
+}
+
 TEST(SimRunner, SameSeedGivesByteIdenticalOutputsAndAnotherSeedDiffers) {
   const std::string scen = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml";
   std::string dirs[3] = {out_dir("det_a"), out_dir("det_b"), out_dir("det_c")};
@@ -155,6 +201,9 @@ struct FaultCase {
   const char* scenario;
   const char* reason_part;  // in the recorded reaction
 };
+// --gtest_list_tests prints the parameter: without this it dumps the pointers' bytes.
+void PrintTo(const FaultCase& c, std::ostream* os) { *os << c.scenario << " (reason contains \"" << c.reason_part << "\")"; }
+
 
 class SimRunnerFault : public ::testing::TestWithParam<FaultCase> {};
 

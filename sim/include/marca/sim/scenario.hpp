@@ -32,6 +32,10 @@ struct PersonScript {
   double speed_mps{1.0};
   double radius_m{0.25};
   bool loop{false};       // back to path[0] after the end (else stays at the end)
+  // Waits while its next step would bring it within 0.3 m of the chair's
+  // footprint, as people do for a wheelchair (scenario files: default true;
+  // false walks through whatever is there, for collision tests).
+  bool yields{false};
   std::vector<Point2> path;
   int line{0};
 };
