@@ -33,6 +33,7 @@ struct SeqdiagOptions {
   std::string to;
   std::string max_events = "200";
   std::string agents;
+  std::vector<std::string> exclude;
 };
 
 // Errors printed in full before the summary; the rest are only counted.
@@ -167,6 +168,7 @@ int run_seqdiag(const SeqdiagOptions& opt) {
     return usage_error("--max-events '" + opt.max_events + "' is not a count of at least 1");
   }
   so.max_events = *max_events;
+  so.exclude = opt.exclude;
   if (!opt.agents.empty() && !parse_agents(opt.agents, so.agents)) {
     return usage_error("--agents '" + opt.agents + "' has an empty name (expected a,b,c)");
   }
@@ -288,6 +290,8 @@ void add_seqdiag_command(CLI::App& app, Context& ctx) {
   sub->add_option("--to", opt->to, "Only events at or before this time [s]");
   sub->add_option("--max-events", opt->max_events,
                   "Draw at most the first N events of the window (default 200)");
+  sub->add_option("--exclude", opt->exclude,
+                  "Drop events whose text contains this (repeatable), e.g. --exclude '(pose robot'");
   sub->add_option("--agents", opt->agents,
                   "Lifelines in this order, and only these: a,b,c (default: all, in order of "
                   "first appearance)");

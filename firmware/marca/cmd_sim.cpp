@@ -118,7 +118,7 @@ void add_sim_command(CLI::App& app, Context& ctx) {
         std::printf("  fault %s at %.1f s: %s\n", f.kind.c_str(), f.at_s,
                     f.stopped ? f.reaction.c_str() : "no stop");
       }
-      std::printf("report: %s/summary.json (trajectory.csv, acl.log, trajectory.png)\n", r.out_dir.c_str());
+      std::printf("report: %s/summary.json (trajectory.csv, acl.log, trajectory.png, sequence.svg)\n", r.out_dir.c_str());
     }
     ctx.exit_code = 0;
   });

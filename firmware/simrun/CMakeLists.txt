@@ -11,7 +11,7 @@ add_library(marca_sim_runner
 add_library(marca::sim_runner ALIAS marca_sim_runner)
 target_include_directories(marca_sim_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(marca_sim_runner
-  PUBLIC marca::controller marca::team marca::canhal marca::sim marca::sim_devices marca::sim_human marca::can
+  PUBLIC marca::controller marca::team marca::seqdiag marca::canhal marca::sim marca::sim_devices marca::sim_human marca::can
          marca::rt marca::acl
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 # Where the shipped scenarios and the plot script are found when the

@@ -46,8 +46,7 @@ bool SequencerPort::receive(acl::AgentId me, AclMessage& out) noexcept {
 PlanSequencer::PlanSequencer(cas::MessagePort& port, acl::AgentId me, acl::AgentId nav,
                              acl::AgentId manipulation) noexcept
     : detail::SequencerPortHolder{detail::SequencerPort(port, *this)},
-      CasAgent(filter_port, me),
-      nav_(nav) {
+      CasAgent(filter_port, me) {
   (void)add_capability("execute-plan");
   (void)believe_capable(nav, "go-to");
   (void)believe_capable(nav, "follow-path");

@@ -39,7 +39,7 @@ PlannerAgent::PlannerAgent(cas::MessagePort& port, acl::AgentId me, const world:
                            WorkspaceView workspace, acl::AgentId world_modeller,
                            acl::AgentId sequencer, acl::AgentId person_agent,
                            const PlannerConfig& cfg) noexcept
-    : CasAgent(port, me), world_(world), cfg_(cfg), grid_(workspace), sequencer_(sequencer) {
+    : CasAgent(port, me), world_(world), cfg_(cfg), grid_(workspace) {
   (void)add_capability("plan");
   (void)believe_capable(sequencer, "execute-plan");
   (void)believe_capable(person_agent, "confirm-route");

@@ -780,6 +780,11 @@ Diagram select(const Log& log, const Options& options) {
     if (options.from_s && e.t_s < *options.from_s) continue;
     if (options.to_s && e.t_s > *options.to_s) continue;
     if (!is_wanted(e.agent)) continue;
+    if (std::any_of(options.exclude.begin(), options.exclude.end(),
+                    [&](const std::string& x) { return !x.empty() && e.full.find(x) != std::string::npos; })) {
+      ++d.excluded_events;
+      continue;
+    }
     Event kept = e;
     if (e.kind == EventKind::kMessage) {
       kept.receivers.clear();

@@ -35,6 +35,7 @@
 #include "marca/simrun/grid_path.hpp"
 #include "marca/simrun/outputs.hpp"
 #include "marca/agents/cas/selector.hpp"
+#include "marca/seqdiag/seqdiag.hpp"
 #include "marca/team/team.hpp"
 #include "marca/team/world_files.hpp"
 
@@ -530,6 +531,7 @@ class Mission {
       observe_sim(view);
             // acl.log: every message the agents exchanged this cycle, and the SKB changes.
       drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
+      drain_skb_notes(tm, to_s(sim_->now_ns - t0_ns_));
       if (sim_->now_ns >= next_row_ns) {
         write_row(skill, min_range(ctl.snapshot()));
         next_row_ns += row_ns;
@@ -833,6 +835,32 @@ class Mission {
     }
   }
 
+  // SKB notes for acl.log (lockstep: every agent is on this thread): the
+  // desires and intentions each agent adopted or dropped since the last call,
+  // from its SKB's change journal, as "<t> ; <agent> +I Done(...)" lines.
+  void drain_skb_notes(team::Team& tm, double t_s) {
+    const auto agents = tm.all();
+    for (std::size_t k = 0; k < agents.size(); ++k) {
+      const agents::cas::SkbJournal& j = agents[k]->skb().journal();
+      if (j.size() == 0) continue;
+      std::uint64_t from = std::max(journal_seen_[k] + 1U, j.first_seq());
+      if (journal_seen_[k] + 1U < j.first_seq() && journal_seen_[k] != 0) ++summary_.skb_notes_lost;
+      for (std::uint64_t seq = from; seq <= j.last_seq(); ++seq) {
+        const agents::cas::JournalEntry* e = j.find(seq);
+        if (e == nullptr) continue;
+        char buf[192];
+        const std::size_t n = agents::cas::format_journal_entry(*e, buf, sizeof buf, &tm.bus().directory());
+        const std::string_view text(buf, std::min(n, sizeof buf - 1));
+        if (text.size() < 2 || (text[1] != 'I' && text[1] != 'D')) continue;  // beliefs are too many to draw
+        if (text.find("(pose robot") != std::string_view::npos) continue;     // the pose stream, every 0.2 s
+        char head[64];
+        std::snprintf(head, sizeof head, "%.3f ; ", t_s);
+        acl_ << head << tm.bus().directory().name(agents[k]->id()) << ' ' << text << '\n';
+      }
+      journal_seen_[k] = j.last_seq();
+    }
+  }
+
   // ---- real time
   void run_realtime(MissionResult& res);
 
@@ -891,6 +919,18 @@ class Mission {
       std::ofstream route(res.out_dir + "/route.csv");
       route << "x_m,y_m\n" << route_csv_;
     }
+    if (o_.write_files && o_.plot) {
+      // sequence.svg: the run's conversation (the first 200 events, without
+      // the World Modeller's pose stream); `marca seqdiag` draws any window.
+      std::ifstream in(res.out_dir + "/acl.log");
+      std::stringstream text;
+      text << in.rdbuf();
+      seqdiag::Options so;
+      so.exclude = {"(pose robot"};
+      so.title = in_.scenario.name + ": acl.log";
+      std::ofstream svg(res.out_dir + "/sequence.svg");
+      svg << seqdiag::render_svg(seqdiag::select(seqdiag::parse_log(text.str()), so));
+    }
     {
       std::ofstream js(res.out_dir + "/summary.json");
       js << format_summary_json(summary_);
@@ -919,6 +959,7 @@ class Mission {
   std::unique_ptr<team::WorldFiles> world_;
   std::unique_ptr<team::Team> team_;
   std::uint32_t plans_recorded_{0};
+  std::array<std::uint64_t, 7> journal_seen_{};
   std::int64_t halted_ns_{0};
   MissionSummary summary_;
   CaptureSink capture_;

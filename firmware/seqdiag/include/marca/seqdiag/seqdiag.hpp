@@ -54,6 +54,10 @@ struct Options {
   // those arrows, a message left with no arrow is dropped). Empty: every agent,
   // in order of first appearance in the selected events.
   std::vector<std::string> agents;
+  // Drop every event whose text (the message's canonical form, or the note)
+  // contains one of these, e.g. "(pose robot" for the World Modeller's
+  // pose stream, which would fill a mission's diagram.
+  std::vector<std::string> exclude;
   std::string title{"acl.log"};
 };
 
@@ -61,6 +65,7 @@ struct Diagram {
   std::vector<std::string> lifelines;
   std::vector<Event> events;          // sorted by time (stable: file order within a tick)
   std::size_t selected_events{0};     // in the window and on the lifelines, before max_events
+  std::size_t excluded_events{0};     // dropped by Options::exclude
   std::size_t truncated_events{0};    // of those, left out by max_events
   std::vector<std::string> absent_agents;  // asked for in Options::agents, never seen
   std::size_t skipped_lines{0};       // the log's LineErrors, said in the picture's header

@@ -117,6 +117,7 @@ struct MissionSummary {
   std::uint64_t task_facts_left{0};
   std::uint64_t active_units_left{0};
   std::uint64_t open_conversations_left{0};
+  std::uint64_t skb_notes_lost{0};  // SKB journal entries overwritten before acl.log read them
   std::uint64_t cycles{0};
   std::uint64_t safety_stops{0};
   std::string final_safety_reason;

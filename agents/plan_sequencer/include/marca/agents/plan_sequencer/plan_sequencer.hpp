@@ -104,7 +104,6 @@ class PlanSequencer final : private detail::SequencerPortHolder, public cas::Cas
   void reply(const acl::AclMessage& to, acl::Performative p, std::string_view reason) noexcept;
   void reset() noexcept;
 
-  acl::AgentId nav_;
   cas::TermRef plan_{cas::kNoTerm};
   cas::TermRef child_{cas::kNoTerm};
   std::size_t step_{0};

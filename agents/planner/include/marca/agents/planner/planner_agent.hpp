@@ -122,7 +122,6 @@ class PlannerAgent final : public cas::CasAgent {
   PlannerConfig cfg_;
   RouteGraph graph_{};
   GridPlanner grid_;
-  acl::AgentId sequencer_;
   std::array<world::DoorState, world::kMaxDoors> door_state_{};
   std::array<Ask, world::kMaxDoors> asked_{};
   std::array<cas::TermRef, world::kMaxDoors> door_query_{};
