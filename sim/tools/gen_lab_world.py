@@ -42,7 +42,7 @@ DOORS = [
     ("door-lab", ("corridor-1", "lab"), "h", 10.0, 11.5, 12.7, "open", False, True),
     ("door-javier", ("corridor-1", "Javier's office"), "h", 10.0, 20.5, 21.5, "open", False, False),
     # Narrow: 0.80 m for a 0.70 m chair. The paper's critical obstacle.
-    ("door-meeting", ("corridor-1", "meeting room"), "h", 10.0, 27.6, 28.4, "open", True, False),
+    ("door-meeting", ("corridor-1", "meeting room"), "h", 10.0, 27.4, 28.6, "open", True, False),
     ("door-kitchen", ("corridor-1", "kitchen"), "h", 10.0, 35.0, 36.0, "open", False, False),
     ("door-seminar", ("corridor-1", "seminar room"), "h", 12.0, 6.0, 7.2, "open", False, False),
     ("door-printer", ("corridor-1", "printer room"), "h", 12.0, 16.0, 17.0, "open", False, False),

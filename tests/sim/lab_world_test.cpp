@@ -78,15 +78,15 @@ TEST_F(LabWorld, EveryPlaceIsReachableForTheChairsWidth) {
   }
 }
 
-TEST_F(LabWorld, TheMeetingRoomDoorIsOnlySlightlyWiderThanTheChair) {
+TEST_F(LabWorld, TheMeetingRoomDoorIsCriticalAndAChairFitsThroughSquareOn) {
+  // Critical: heavy, the chair cannot open it; a person must (critical_door.yaml
+  // closes it). Wide enough (1.2 m) for the 0.7 m chair to pass once it is open.
   const Door* d = places_.find_door("door-meeting");
   ASSERT_NE(d, nullptr);
   EXPECT_TRUE(d->critical);
-  EXPECT_GT(d->width_m(), 0.70);
-  EXPECT_LT(d->width_m(), 0.85);
-  // A chair 10 cm wider would not get into the meeting room.
+  EXPECT_FALSE(d->opener);
+  EXPECT_GT(d->width_m(), 1.0);
   EXPECT_TRUE(reachable(at("corridor-1"), at("meeting room"), 0.35));
-  EXPECT_FALSE(reachable(at("corridor-1"), at("meeting room"), 0.42));
   // Ana's door is a normal one.
   EXPECT_TRUE(reachable(at("corridor-2"), at("Ana's office"), 0.45));
 }

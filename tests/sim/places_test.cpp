@@ -152,7 +152,7 @@ TEST(Places, DefaultWorldIsValid) {
   ASSERT_NE(p->find_place("lab"), nullptr);
   bool narrow_critical = false;
   for (const auto& door : p->doors) {
-    if (door.critical && door.width_m() < 0.9) narrow_critical = true;
+    if (door.critical && !door.opener) narrow_critical = true;  // only a person opens it
     // A door's opening is free in the map: the door itself is a separate body.
     const Point2 mid{(door.segment[0].x_m + door.segment[1].x_m) / 2, (door.segment[0].y_m + door.segment[1].y_m) / 2};
     int ix = 0;

@@ -30,8 +30,10 @@ std::string_view to_string(RouteStatus s) noexcept {
 
 Passage passage_of(const world::Door& d, world::DoorState s) noexcept {
   switch (s) {
-    case world::DoorState::kOpen:
-    case world::DoorState::kUnknown: return Passage::kFree;
+    case world::DoorState::kOpen: return Passage::kFree;
+    // A critical door nobody has seen may be shut, and the chair cannot open
+    // it: plan the person's (open-door D) ahead (done at once if it is open).
+    case world::DoorState::kUnknown: return d.critical ? Passage::kPerson : Passage::kFree;
     case world::DoorState::kClosed:
       if (d.has_opener) return Passage::kOpener;
       if (d.critical) return Passage::kPerson;

@@ -647,7 +647,6 @@ class Mission {
 
   void collect_team_figures(team::Team& tm) {
     auto& nav = tm.navigational();
-    summary_.human_interventions = nav.human().interventions() + tm.manipulation().human_unit().counters().prompts;
     const agents::cas::SelectorLog& log = nav.selector_log();
     summary_.decisions = log.size() + log.overwritten();
     summary_.total_reward = nav.total_reward();
@@ -905,7 +904,10 @@ class Mission {
     }
     summary_.distance_m = sim_->distance_m;
     summary_.min_clearance_m = w.min_clearance_m();
-    summary_.human_interventions = sim_->person.counters().joystick_actuations;
+    // What the person did for the mission: doors opened (or tried), guidance
+    // given (or declined), stop presses on a close obstacle.
+    const sim::human::PersonCounters& pc = sim_->person.counters();
+    summary_.human_interventions = pc.doors_opened + pc.doors_failed + pc.guides_done + pc.guides_unable + pc.alerts;
     const sim::Pose2 p = w.pose();
     summary_.final_x_m = p.x_m;
     summary_.final_y_m = p.y_m;

@@ -102,7 +102,7 @@ doors:
     opener: false
   - name: "door-meeting"
     between: ["corridor-1", "meeting room"]
-    segment: [[27.60, 10.00], [28.40, 10.00]]
+    segment: [[27.40, 10.00], [28.60, 10.00]]
     state: open
     critical: true
     opener: false

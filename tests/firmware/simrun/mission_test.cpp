@@ -168,10 +168,23 @@ TEST(SimRunnerScenario, DriveFaultMidMissionStopsAndStaysBlocked) {
   EXPECT_GT(s["skill_time_s"]["blocked"].get<double>(), 5.0) << s["skill_time_s"].dump();
 }
 
-TEST(SimRunnerScenario, ClosedCriticalDoorAsksThePerson) {
-  const nlohmann::json s = run_shipped("critical_door");
+TEST(SimRunnerScenario, ClosedCriticalDoorIsOpenedByThePersonAndReached) {
+  const std::string dir = out_dir("shipped_critical_door");
+  const MissionResult r =
+      run_mission(options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/critical_door.yaml", dir));
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const nlohmann::json s = summary(dir);
+  EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
   EXPECT_GE(s["human_interventions"].get<int>(), 1) << s.dump(2);
+  // The plan holds the person's action, which Manipulation's human unit carried out.
+  const std::string acl = slurp(dir + "/acl.log");
+  EXPECT_NE(acl.find("(request :sender (agent-identifier :name plan-sequencer) :receiver (set (agent-identifier :name "
+                     "manipulation)) :content (open-door \"door-meeting\")"),
+            std::string::npos);
+  EXPECT_NE(acl.find("(inform :sender (agent-identifier :name manipulation) :receiver (set (agent-identifier :name "
+                     "plan-sequencer)) :content (done (open-door \"door-meeting\"))"),
+            std::string::npos);
 }
 
 TEST(SimRunner, SameSeedGivesByteIdenticalOutputsAndAnotherSeedDiffers) {
