@@ -33,25 +33,6 @@ void NavFactors::new_goal(const Point2& goal, std::int64_t now_ms) noexcept {
   best_ms_ = now_ms;
 }
 
-double NavFactors::corridor_distance_m(const hal::LaserScan& scan, double direction_rad) const noexcept {
-  double nearest = 1e9;
-  const double c = std::cos(direction_rad);
-  const double s = std::sin(direction_rad);
-  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float r = scan.ranges_m[i];
-    if (!std::isfinite(r) || static_cast<double>(r) < cfg_.min_range_m || r >= scan.range_max_m) continue;
-    const double a = static_cast<double>(scan.angle_min_rad) +
-                     static_cast<double>(i) * static_cast<double>(scan.angle_increment_rad);
-    const double px = cfg_.laser_x_m + static_cast<double>(r) * std::cos(a);
-    const double py = static_cast<double>(r) * std::sin(a);
-    const double along = c * px + s * py;
-    const double lateral = -s * px + c * py;
-    if (along > 0.0 && std::fabs(lateral) <= cfg_.obstacle_corridor_half_m) nearest = std::min(nearest, along);
-  }
-  return nearest;
-}
-
 bool NavFactors::on_map(double x_m, double y_m) const noexcept {
   const world::GridView* g = cfg_.map;
   if (g == nullptr || !g->valid()) return false;
@@ -73,14 +54,13 @@ bool NavFactors::on_map(double x_m, double y_m) const noexcept {
   return false;
 }
 
-double NavFactors::unexpected_distance_m(const hal::LaserScan& scan, const Pose2& pose,
-                                         double direction_rad) const noexcept {
-  if (cfg_.map == nullptr) return corridor_distance_m(scan, direction_rad);
+double NavFactors::corridor_scan_m(const hal::LaserScan& scan, const Pose2* pose,
+                                   double direction_rad) const noexcept {
   double nearest = 1e9;
   const double c = std::cos(direction_rad);
   const double s = std::sin(direction_rad);
-  const double pc = std::cos(pose.theta_rad);
-  const double ps = std::sin(pose.theta_rad);
+  const double pc = pose != nullptr ? std::cos(pose->theta_rad) : 1.0;
+  const double ps = pose != nullptr ? std::sin(pose->theta_rad) : 0.0;
   const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
   for (std::size_t i = 0; i < n; ++i) {
     const float r = scan.ranges_m[i];
@@ -93,10 +73,19 @@ double NavFactors::unexpected_distance_m(const hal::LaserScan& scan, const Pose2
     const double lateral = -s * px + c * py;
     if (!(along > 0.0 && std::fabs(lateral) <= cfg_.obstacle_corridor_half_m) || along >= nearest) continue;
     // Only the candidates pay for the map look-up.
-    if (on_map(pose.x_m + pc * px - ps * py, pose.y_m + ps * px + pc * py)) continue;
+    if (pose != nullptr && on_map(pose->x_m + pc * px - ps * py, pose->y_m + ps * px + pc * py)) continue;
     nearest = along;
   }
   return nearest;
+}
+
+double NavFactors::corridor_distance_m(const hal::LaserScan& scan, double direction_rad) const noexcept {
+  return corridor_scan_m(scan, nullptr, direction_rad);
+}
+
+double NavFactors::unexpected_distance_m(const hal::LaserScan& scan, const Pose2& pose,
+                                         double direction_rad) const noexcept {
+  return corridor_scan_m(scan, cfg_.map != nullptr ? &pose : nullptr, direction_rad);
 }
 
 bool NavFactors::door_closed(const hal::LaserScan& scan, const Pose2& pose, const DoorSegment& d) const noexcept {

@@ -7,55 +7,15 @@
 #include <fstream>
 
 #include "marca/experiment/experiment.hpp"
+#include "marca/simrun/outputs.hpp"
 
 namespace marca::experiment {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string shell_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) {
-    if (c == '\'') o += "'\\''";
-    else o += c;
-  }
-  return o + "'";
-}
-
-std::string gp_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-
-bool run_gnuplot(const std::string& script, const std::string& vars, std::string& error) {
-  if (!fs::exists(script)) {
-    error = "plot script not found: " + script;
-    return false;
-  }
-  const std::string cmd = "gnuplot -e " + shell_quote(vars) + " " + shell_quote(script) + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    error = "cannot run gnuplot";
-    return false;
-  }
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int st = pclose(p);
-  if (st != 0) {
-    error = "gnuplot failed on " + script + (out.empty() ? std::string(" (is gnuplot installed?)") : ": " + out);
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
+using simrun::gp_string;
+using simrun::run_gnuplot;
 
 bool write_plots(const json& results, const std::string& out_dir, const std::string& toolchain_dir,
                  std::string& error) {

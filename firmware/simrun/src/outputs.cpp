@@ -24,24 +24,6 @@ double round_to(double v, double digits) {
   return clean(std::round(v * k) / k, 1.0 / k);
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
-}
-
-std::string gp_string(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + "\"";
-}
-
 }  // namespace
 
 std::string format_trajectory_row(const TrajectoryRow& r) {
@@ -145,6 +127,34 @@ bool render_trajectory_png(const std::string& script, const sim::MapInfo& map, c
                            "; ox=" + std::to_string(map.origin.x_m) + "; oy=" + std::to_string(map.origin.y_m) +
                            "; wpx=" + std::to_string(grid.width()) + "; hpx=" + std::to_string(grid.height()) +
                            "; skip=" + std::to_string(size - raster);
+  return run_gnuplot(script, vars, error);
+}
+
+std::string gp_string(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+namespace {
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') q += "'\\''";
+    else q += c;
+  }
+  return q + "'";
+}
+}  // namespace
+
+bool run_gnuplot(const std::string& script, const std::string& vars, std::string& error) {
+  if (!std::filesystem::exists(script)) {
+    error = "plot script not found: " + script;
+    return false;
+  }
   const std::string cmd = "gnuplot -e " + shell_quote(vars) + " " + shell_quote(script) + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) {
@@ -156,7 +166,8 @@ bool render_trajectory_png(const std::string& script, const sim::MapInfo& map, c
   while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
   const int st = pclose(p);
   if (st != 0) {
-    error = "gnuplot failed (" + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + out;
+    error = "gnuplot failed (" + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ") on " + script +
+            (out.empty() ? std::string(" (is gnuplot installed?)") : ": " + out);
     return false;
   }
   return true;

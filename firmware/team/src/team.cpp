@@ -253,7 +253,6 @@ void Team::send_resume() noexcept {
     ++counters_.resume_send_failed;
     return;
   }
-  ++resume_seq_;
   (void)m.conversation_id.assign("resume");
   if (!bus_->send(m).ok()) {
     ++counters_.resume_send_failed;

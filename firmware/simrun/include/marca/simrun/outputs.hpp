@@ -31,6 +31,12 @@ struct TrajectoryRow {
 [[nodiscard]] std::string format_trajectory_row(const TrajectoryRow& r);
 
 // One acl.log line: "<sim time s> <FIPA string form>\n".
+// gnuplot: a string literal for `-e` variables, and one run of `script` with
+// them (false and `error` with gnuplot's own words when it fails). Shared by
+// the trajectory plot and the experiment's figures.
+[[nodiscard]] std::string gp_string(const std::string& s);
+[[nodiscard]] bool run_gnuplot(const std::string& script, const std::string& vars, std::string& error);
+
 [[nodiscard]] std::string format_acl_line(double t_s, std::string_view fipa);
 
 // summary.json, keys in a fixed order (2-space indent).

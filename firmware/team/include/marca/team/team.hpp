@@ -219,7 +219,6 @@ class Team final : public controller::MotionPlanner {
   std::uint16_t wire_seq_{0};
   hal::HumanOutbox outbox_{};
   acl::AclMessage scratch_{};  // the person's messages (no 1.8 KiB stack copies)
-  std::uint32_t resume_seq_{0};
 
   agents::sentry::SentryVerdict verdict_{};
   std::int64_t now_ms_{0};

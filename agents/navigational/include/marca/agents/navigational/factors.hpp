@@ -94,6 +94,10 @@ class NavFactors {
   [[nodiscard]] bool door_closed(const hal::LaserScan& scan, const Pose2& pose, const DoorSegment& d) const noexcept;
 
  private:
+  // Nearest return ahead in the corridor toward direction_rad; with a pose,
+  // only returns the map does not explain.
+  [[nodiscard]] double corridor_scan_m(const hal::LaserScan& scan, const Pose2* pose,
+                                       double direction_rad) const noexcept;
   void update_human(const hal::JoystickState& j, std::uint32_t person_alerts, std::int64_t now_ms) noexcept;
 
   FactorConfig cfg_;
