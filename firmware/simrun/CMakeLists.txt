@@ -4,6 +4,7 @@
 # is its command line. Host tool only: marca-fw never links it.
 add_library(marca_sim_runner
   src/bridge_port.cpp
+  src/decision_trace.cpp
   src/grid_path.cpp
   src/mission.cpp
   src/outputs.cpp

@@ -32,6 +32,7 @@
 #include "marca/sim/laser.hpp"
 #include "marca/sim/world.hpp"
 #include "marca/simrun/bridge_port.hpp"
+#include "marca/simrun/decision_trace.hpp"
 #include "marca/simrun/grid_path.hpp"
 #include "marca/simrun/outputs.hpp"
 #include "marca/agents/cas/selector.hpp"
@@ -509,6 +510,7 @@ class Mission {
         clock.advance_to(sim_->now_ns);
         ++freeze_idx;
       }
+      trace_->set_time(to_s(t));
       if (!ctl.run_cycle()) {
         res.exit_code = 1;
         res.error = "the executive refused a cycle";
@@ -591,7 +593,13 @@ class Mission {
       err = std::string("the agents could not be set up: ") + why;
       return false;
     }
-    if (o_.nav_selector != nullptr) team_->navigational().set_selector(*o_.nav_selector);
+    // Every Navigational decision goes through the trace (decisions.csv): the
+    // caller's selector, or the paper's intuitive rule the agent uses by default.
+    agents::cas::SmartSelector& inner =
+        o_.nav_selector != nullptr ? *o_.nav_selector : static_cast<agents::cas::SmartSelector&>(rule_);
+    const std::size_t rows = static_cast<std::size_t>(in_.scenario.duration_s * 4.0) + 256U;
+    trace_ = std::make_unique<DecisionTrace>(inner, rows);
+    team_->navigational().set_selector(*trace_);
     return true;
   }
 
@@ -920,6 +928,12 @@ class Mission {
     if (o_.write_files) {
       std::ofstream route(res.out_dir + "/route.csv");
       route << "x_m,y_m\n" << route_csv_;
+      if (trace_) {
+        std::array<std::string, agents::cas::kSkillUnits> names{};
+        for (std::uint8_t k = 0; k < names.size(); ++k) names[k] = std::string(unit_name(team_->navigational(), k));
+        std::ofstream dec(res.out_dir + "/decisions.csv");
+        dec << trace_->csv(names);
+      }
     }
     if (o_.write_files && o_.plot) {
       // sequence.svg: the run's conversation (the first 200 events, without
@@ -960,6 +974,8 @@ class Mission {
   std::unique_ptr<SimSide> sim_;
   std::unique_ptr<team::WorldFiles> world_;
   std::unique_ptr<team::Team> team_;
+  agents::cas::RuleSelector rule_{agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule}};
+  std::unique_ptr<DecisionTrace> trace_;
   std::uint32_t plans_recorded_{0};
   std::array<std::uint64_t, 7> journal_seen_{};
   std::int64_t halted_ns_{0};
