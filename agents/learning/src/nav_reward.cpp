@@ -25,13 +25,20 @@ double nav_effort_per_s(NavAction a) noexcept {
   return kEffortHumanPerS;  // an unknown action is charged the most
 }
 
+double nav_effort_per_s(NavAction a, std::uint8_t robot_energy, std::uint8_t human_energy) noexcept {
+  const bool person = a == NavAction::kHuman;
+  const double below = 2.0 - level(person ? human_energy : robot_energy);
+  const double k = person ? kHumanScarcityPerLevel : kRobotScarcityPerLevel;
+  return nav_effort_per_s(a) * (1.0 + k * below);
+}
+
 NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
   NavRewardTerms t{};
   const double dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.0, kMaxRewardDtS) : 0.0;
   const double deficit = (2.0 - level(in.robot_energy)) + (2.0 - level(in.human_energy));
   t.energy = -kEnergyDeficitPerLevelPerS * deficit * dt;
   t.time = -kTimeCostPerS * dt;
-  t.effort = -nav_effort_per_s(in.action) * dt;
+  t.effort = -nav_effort_per_s(in.action, in.robot_energy, in.human_energy) * dt;
   const double cap_m = kMaxProgressSpeedMps * dt;
   const double progress =
       std::isfinite(in.progress_m) ? std::clamp(in.progress_m, -cap_m, cap_m) : 0.0;

@@ -166,7 +166,8 @@ void NavFactors::update_human(const hal::JoystickState& j, std::uint32_t person_
 }
 
 const FactorValues& NavFactors::update(const hal::SensorSnapshot& s, const Pose2& pose, const Point2& target,
-                                       std::uint32_t person_alerts, std::int64_t now_ms) noexcept {
+                                       std::uint32_t person_alerts, std::int64_t now_ms,
+                                       double remaining_m) noexcept {
   // O: returns in the corridor toward the target that the map does not
   // explain. Without the World Modeller's map every return there counts.
   const Point2 tc = to_chair(pose, target);
@@ -174,9 +175,11 @@ const FactorValues& NavFactors::update(const hal::SensorSnapshot& s, const Pose2
   values_.nearest_in_corridor_m = unexpected_distance_m(s.laser, pose, dir);
   values_.obstacle = values_.nearest_in_corridor_m < cfg_.obstacle_distance_m;
 
-  // LM: no progress toward the goal for local_minimum_ms.
+  // LM: no progress along the route (or toward the goal without one) for
+  // local_minimum_ms. Along the route: leaving a room through its door may
+  // first take the chair away from a goal that lies behind the wall.
   if (have_goal_) {
-    const double d = std::hypot(goal_.x_m - pose.x_m, goal_.y_m - pose.y_m);
+    const double d = remaining_m >= 0.0 ? remaining_m : std::hypot(goal_.x_m - pose.x_m, goal_.y_m - pose.y_m);
     if (d < best_distance_m_ - cfg_.progress_m || best_distance_m_ >= 1e9) {
       best_distance_m_ = d;
       best_ms_ = now_ms;

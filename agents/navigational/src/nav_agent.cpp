@@ -26,12 +26,61 @@ double distance_to_goal(const NavShared& sh) noexcept {
   return std::hypot(sh.goal.x_m - sh.pose.x_m, sh.goal.y_m - sh.pose.y_m);
 }
 
+// The planned path serves this go-to: it was planned for the go-to's pose.
+bool path_serves(const NavShared& sh, const cas::SkillParams& p) noexcept {
+  return sh.planned_count > 0 &&
+         std::hypot(sh.planned_for.x_m - p.x_m, sh.planned_for.y_m - p.y_m) <= sh.cfg.goal_tolerance_m;
+}
+
+// The go-to's goal: the end of the path planned for it (a transit point when
+// the place is a corridor passed on the way), else the place's pose.
 void set_goal(NavShared& sh, const cas::SkillParams& p, std::int64_t now_ms) noexcept {
-  const Point2 g{p.x_m, p.y_m};
-  if (!sh.goal_set || g.x_m != sh.goal.x_m || g.y_m != sh.goal.y_m) sh.factors.new_goal(g, now_ms);
+  const Point2 g = path_serves(sh, p) ? sh.planned[sh.planned_count - 1] : Point2{p.x_m, p.y_m};
+  if (!sh.goal_set || g.x_m != sh.goal.x_m || g.y_m != sh.goal.y_m) {
+    sh.factors.new_goal(g, now_ms);
+    sh.route_segment = 0;
+  }
   sh.goal = g;
   sh.goal_set = true;
   sh.target = g;
+}
+
+// What is left of the way to the goal: along the planned path when the units
+// follow it (the chair's projection on the nearest of the next few segments,
+// never going back), else the straight line.
+double remaining_m(NavShared& sh) noexcept {
+  const double straight = distance_to_goal(sh);
+  const std::size_t n = sh.planned_count;
+  if (n < 2) return straight;
+  const Point2& end = sh.planned[n - 1];
+  if (std::hypot(end.x_m - sh.goal.x_m, end.y_m - sh.goal.y_m) > 1e-6) return straight;
+  constexpr std::size_t kWindow = 6;
+  double best = 1e18;
+  std::size_t seg = sh.route_segment;
+  Point2 at{};
+  for (std::size_t i = sh.route_segment; i + 1 < n && i < sh.route_segment + kWindow; ++i) {
+    const Point2& a = sh.planned[i];
+    const Point2& b = sh.planned[i + 1];
+    const double dx = b.x_m - a.x_m;
+    const double dy = b.y_m - a.y_m;
+    const double len2 = dx * dx + dy * dy;
+    double t = len2 > 0.0 ? ((sh.pose.x_m - a.x_m) * dx + (sh.pose.y_m - a.y_m) * dy) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const Point2 q{a.x_m + t * dx, a.y_m + t * dy};
+    const double d = std::hypot(sh.pose.x_m - q.x_m, sh.pose.y_m - q.y_m);
+    if (d < best) {
+      best = d;
+      seg = i;
+      at = q;
+    }
+  }
+  if (best >= 1e18) return straight;
+  sh.route_segment = seg;
+  double rest = std::hypot(sh.planned[seg + 1].x_m - at.x_m, sh.planned[seg + 1].y_m - at.y_m);
+  for (std::size_t i = seg + 1; i + 1 < n; ++i) {
+    rest += std::hypot(sh.planned[i + 1].x_m - sh.planned[i].x_m, sh.planned[i + 1].y_m - sh.planned[i].y_m);
+  }
+  return best + rest;
 }
 
 double goal_direction(const NavShared& sh, const Point2& target) noexcept {
@@ -46,14 +95,9 @@ namespace {
 // The planned path if it ends at the goal, else the straight line to it.
 bool load_path(NavShared& sh, PurePursuit& pursuit, const cas::SkillParams& p) noexcept {
   bool ok = false;
-  if (sh.planned_count > 0) {
-    const Point2& end = sh.planned[sh.planned_count - 1];
-    if (std::hypot(end.x_m - p.x_m, end.y_m - p.y_m) <= sh.cfg.goal_tolerance_m) {
-      ok = pursuit.set_path(std::span<const Point2>(sh.planned.data(), sh.planned_count));
-    }
-  }
+  if (path_serves(sh, p)) ok = pursuit.set_path(std::span<const Point2>(sh.planned.data(), sh.planned_count));
   if (!ok) {
-    const std::array<Point2, 2> line{Point2{sh.pose.x_m, sh.pose.y_m}, Point2{p.x_m, p.y_m}};
+    const std::array<Point2, 2> line{Point2{sh.pose.x_m, sh.pose.y_m}, sh.goal};
     ok = pursuit.set_path(line);
   }
   PursuitConfig pc = pursuit.config();
@@ -173,12 +217,13 @@ void HumanUnit::send(hal::hmi::PromptKind kind, std::uint16_t param) noexcept {
   if (hal::hmi::encode(p, f)) (void)sh_.push_frame(f);
 }
 
-bool HumanUnit::start(const cas::SkillParams& p, std::int64_t) noexcept {
+bool HumanUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcept {
   std::uint16_t index = hal::hmi::kNoPlace;
   for (std::size_t k = 0; k < place_count_; ++k) {
     if (places_[k].label.view() == p.label.view()) index = places_[k].index;
   }
   if (index == hal::hmi::kNoPlace) return false;  // the person's module would not know the place
+  if (p.has_pose) set_goal(sh_, p, now_ms);  // arrival: this go-to's goal, not an older one
   send(hal::hmi::PromptKind::kGuide, index);
   active_seq_ = seq_;
   person_done_ = false;
@@ -277,9 +322,19 @@ cas::SkillStatus StopUnit::step(std::int64_t /*now_ms*/) noexcept {
 }
 
 bool NavigationalAgent::set_planned_path(std::span<const Point2> waypoints) noexcept {
+  if (waypoints.empty()) {
+    sh_.planned_count = 0;
+    return true;
+  }
+  return set_planned_path(waypoints, waypoints.back());
+}
+
+bool NavigationalAgent::set_planned_path(std::span<const Point2> waypoints, const Point2& for_goal) noexcept {
   if (waypoints.size() > kMaxWaypoints) return false;
   std::copy(waypoints.begin(), waypoints.end(), sh_.planned.begin());
   sh_.planned_count = waypoints.size();
+  sh_.planned_for = for_goal;
+  sh_.route_segment = 0;
   return true;
 }
 
@@ -307,11 +362,16 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   const Point2 target = active_action() != cas::kNoTerm ? sh_.target
                                                          : Point2{pose.x_m + std::cos(pose.theta_rad),
                                                                   pose.y_m + std::sin(pose.theta_rad)};
-  (void)sh_.factors.update(s, pose, target, person_alerts, now_ms);
-  // This cycle's share of the reward period: progress toward the subgoal,
-  // the nearest return, the Sentry's stop.
-  if (active_action() != cas::kNoTerm && sh_.goal_set) {
-    const double d = distance_to_goal(sh_);
+  const bool driving = active_action() != cas::kNoTerm && sh_.goal_set;
+  const double remaining = driving ? remaining_m(sh_) : -1.0;
+  (void)sh_.factors.update(s, pose, target, person_alerts, now_ms, remaining);
+  // This cycle's share of the reward period: progress along the route to the
+  // subgoal, the nearest return, the onset of a Sentry stop (one penalty per
+  // stop, not per period it lasts: the time cost covers the standing).
+  const bool stop_onset = sentry_stop_ && !last_sentry_stop_;
+  last_sentry_stop_ = sentry_stop_;
+  if (driving) {
+    const double d = remaining;
     const double progress = last_goal_distance_m_ >= 0.0 ? last_goal_distance_m_ - d : 0.0;
     last_goal_distance_m_ = d;
     double nearest = 1e9;
@@ -320,7 +380,7 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
       if (std::isfinite(r) && r >= 0.03 && r < nearest) nearest = r;
     }
     const double dt_s = last_cycle_ms_ > 0 ? static_cast<double>(now_ms - last_cycle_ms_) * 1e-3 : 0.0;
-    reward_.add_cycle(dt_s, progress, nearest, false, sentry_stop_);
+    reward_.add_cycle(dt_s, progress, nearest, false, stop_onset);
   } else {
     last_goal_distance_m_ = -1.0;
   }

@@ -139,13 +139,16 @@ void PlannerAgent::locate() noexcept {
   const TermView at = bridge().believed("at", robot_.root());
   std::uint8_t found = kNoIndex;
   bool known = false;
+  start_pose_known_ = false;
   if (at.valid()) {
     known = true;
     found = world_.places.find(at.child(2).text());
   } else if (const TermView pose = bridge().believed("pose", robot_.root()); pose.valid()) {
     known = true;
-    found = nearest_place(cas::number_of(pose.child(2)).value_or(0.0),
-                          cas::number_of(pose.child(3)).value_or(0.0));
+    start_x_m_ = cas::number_of(pose.child(2)).value_or(0.0);
+    start_y_m_ = cas::number_of(pose.child(3)).value_or(0.0);
+    start_pose_known_ = true;  // the first leg starts where the chair is, not at the place's pose
+    found = nearest_place(start_x_m_, start_y_m_);
   }
   if (known) {
     forget_robot_position();
@@ -345,13 +348,18 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
     }
     // Refine every go-to leg on the grid (skipped when there is no grid).
     scratch_.refined = grid_.configured();
-    std::uint8_t from = r->places[0];
+    const world::Place* start = world_.places.get(r->places[0]);
+    double fx = start_pose_known_ ? start_x_m_ : start->x_m;
+    double fy = start_pose_known_ ? start_y_m_ : start->y_m;
+    std::size_t j = 0;  // route index of the step's place
     for (std::size_t k = 0; k < scratch_.count && scratch_.refined; ++k) {
       PlanStep& s = scratch_.steps[k];
       if (s.kind != cas::ActionKind::kGoTo) continue;
-      const world::Place* a = world_.places.get(from);
-      const world::Place* b = world_.places.get(s.place);
-      const GridStatus g = grid_.plan(a->x_m, a->y_m, b->x_m, b->y_m, s.path);
+      while (j < r->count && r->places[j] != s.place) ++j;
+      double tx = 0.0;
+      double ty = 0.0;
+      transit_point(*r, j, tx, ty);
+      const GridStatus g = grid_.plan(fx, fy, tx, ty, s.path);
       if (g != GridStatus::kOk) {
         ++counters_.grid_failures;
         last_failure_.clear();
@@ -359,7 +367,8 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
         ok = false;
         break;
       }
-      from = s.place;
+      fx = tx;
+      fy = ty;
     }
     if (!ok) continue;
     plan_ = scratch_;
@@ -373,6 +382,37 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
     return;
   }
   fail(last_failure_.empty() ? std::string_view{"no executable route"} : last_failure_.view());
+}
+
+void PlannerAgent::transit_point(const Route& r, std::size_t j, double& x_m, double& y_m) const noexcept {
+  const world::Place* b = j < r.count ? world_.places.get(r.places[j]) : nullptr;
+  if (b == nullptr) return;
+  x_m = b->x_m;
+  y_m = b->y_m;
+  // A corridor on the way is passed, not visited: its leg ends on the
+  // corridor's axis (through its pose, along its heading) abreast of the next
+  // door, or of the next place when a link joins them. Its pose may lie
+  // metres beyond the turn, where a chair longer than the corridor is wide
+  // could not turn back.
+  if (b->kind != world::PlaceKind::kCorridor || j + 1 >= r.count) return;
+  double nx = 0.0;
+  double ny = 0.0;
+  const world::Door* d = world_.doors.get(r.doors[j + 1]);
+  const world::Place* n = world_.places.get(r.places[j + 1]);
+  if (d != nullptr && (d->x0_m != d->x1_m || d->y0_m != d->y1_m)) {  // a door drawn on the map
+    nx = (d->x0_m + d->x1_m) / 2.0;
+    ny = (d->y0_m + d->y1_m) / 2.0;
+  } else if (n != nullptr) {
+    nx = n->x_m;
+    ny = n->y_m;
+  } else {
+    return;
+  }
+  const double ux = std::cos(b->theta_rad);
+  const double uy = std::sin(b->theta_rad);
+  const double along = (nx - b->x_m) * ux + (ny - b->y_m) * uy;
+  x_m = b->x_m + along * ux;
+  y_m = b->y_m + along * uy;
 }
 
 void PlannerAgent::fail(std::string_view why) noexcept {

@@ -161,9 +161,14 @@ WorldVariant VariantGenerator::generate(std::uint64_t seed, std::size_t episode,
     v.start = sc.start;
     v.start_name = sc.start_place.empty() ? "scenario start" : sc.start_place;
   } else {
-    const sim::Place& p = pl.places[w.places[start_pick]];
-    v.start = p.pose;
-    v.start_name = p.name;
+    // A dock is no start: the chair stands in it facing the wall and would
+    // have to back out, which no unit does (docs/experiment.md).
+    const sim::Place* p = &pl.places[w.places[start_pick]];
+    for (std::size_t k = 1; k < w.places.size() && p->kind == "dock"; ++k) {
+      p = &pl.places[w.places[(start_pick + k) % w.places.size()]];
+    }
+    v.start = p->pose;
+    v.start_name = p->name;
   }
 
   // Goal: behind a critical door, the scenario's own, or any other place; at

@@ -362,7 +362,8 @@ void Team::feed_path() noexcept {
   const std::string_view place = t.child(1).text();  // (go-to <place>)
   for (std::size_t k = 0; k < leg_count_; ++k) {
     if (legs_[k].place.view() != place) continue;
-    if (nav_.set_planned_path(std::span<const nav::Point2>(legs_[k].points.data(), legs_[k].count))) {
+    if (nav_.set_planned_path(std::span<const nav::Point2>(legs_[k].points.data(), legs_[k].count),
+                              legs_[k].place_pose)) {
       ++counters_.paths_set;
     }
     return;
@@ -389,6 +390,7 @@ void Team::step_planner(std::int64_t now_ns) noexcept {
     Leg leg{};
     const agents::world::Place* place = world_.places.get(s.place);
     if (place == nullptr || !leg.place.assign(place->name.view())) continue;
+    leg.place_pose = nav::Point2{place->x_m, place->y_m};
     for (std::size_t i = 0; i < s.path.count && i < leg.points.size(); ++i) {
       leg.points[i] = nav::Point2{s.path.points[i].x_m, s.path.points[i].y_m};
     }

@@ -20,9 +20,11 @@ NavRewardInputs base() {
 }
 
 TEST(NavReward, HumanCostsMostReactiveLeast) {
-  // Over a grid of the other inputs, the order holds everywhere.
+  // Over a grid of the other inputs, the order holds at equal energy levels
+  // (the scarcity weights can reorder HUMAN and DELIBERATIVE only when the
+  // battery is lower than the person is tired: NavReward.LowBatteryRestedPersonPrefersHelp).
   for (std::uint8_t re = 0; re <= 2; ++re) {
-    for (std::uint8_t he = 0; he <= 2; ++he) {
+    for (std::uint8_t he = re; he <= re; ++he) {
       for (double progress : {-0.5, 0.0, 0.3, 1.0}) {
         for (double clearance : {0.05, 0.5, 5.0}) {
           NavRewardInputs in = base();
@@ -44,6 +46,29 @@ TEST(NavReward, HumanCostsMostReactiveLeast) {
   }
   EXPECT_GT(nav_effort_per_s(NavAction::kHuman), nav_effort_per_s(NavAction::kDeliberative));
   EXPECT_GT(nav_effort_per_s(NavAction::kDeliberative), nav_effort_per_s(NavAction::kReactive));
+}
+
+TEST(NavReward, LowBatteryRestedPersonPrefersHelp) {
+  NavRewardInputs in = base();
+  in.robot_energy = 0;
+  in.human_energy = 2;
+  in.action = NavAction::kHuman;
+  const double h = nav_reward(in);
+  in.action = NavAction::kDeliberative;
+  const double d = nav_reward(in);
+  in.action = NavAction::kReactive;
+  const double r = nav_reward(in);
+  EXPECT_GT(h, d);  // the robot's planning on a flat battery costs more than the person's help
+  EXPECT_GT(r, h);  // and the reactive unit needs neither
+  // A full battery and a tired person: the person's help costs most.
+  in.robot_energy = 2;
+  in.human_energy = 0;
+  in.action = NavAction::kHuman;
+  const double h2 = nav_reward(in);
+  in.action = NavAction::kDeliberative;
+  EXPECT_LT(h2, nav_reward(in));
+  EXPECT_DOUBLE_EQ(nav_effort_per_s(NavAction::kDeliberative, 0, 2), kEffortDeliberativePerS * (1.0 + 2.0 * kRobotScarcityPerLevel));
+  EXPECT_DOUBLE_EQ(nav_effort_per_s(NavAction::kHuman, 0, 7), kEffortHumanPerS * (1.0 + 2.0 * kHumanScarcityPerLevel));
 }
 
 TEST(NavReward, HigherEnergyPaysMore) {

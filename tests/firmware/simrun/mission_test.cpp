@@ -143,6 +143,29 @@ TEST(SimRunnerScenario, LocalMinimumTrapIsPlannedAroundAndReached) {
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
 }
 
+// Rooms whose route first leads away from them: the lab's door is east, the
+// seminar room and Juan's office are west. The corridor is passed, not
+// visited (the Planner ends that leg abreast of the next door, where the
+// chair turns once; the corridor's pose is 2 m the wrong way, where a chair
+// 1.1 m long cannot turn back in a 2 m corridor), and leaving the lab counts
+// as progress along the route, not as a local minimum.
+TEST(SimRunnerScenario, RoomsBehindTheStartAreReachedThroughTheCorridor) {
+  for (const char* goal : {"seminar room", "Juan's office"}) {
+    const std::string dir = out_dir(std::string("behind_") + (goal[0] == 's' ? "seminar" : "juan"));
+    MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir);
+    o.goal = goal;  // replaces the scenario's commands with "go to <goal>"
+    const MissionResult r = run_mission(o);
+    ASSERT_EQ(r.exit_code, 0) << r.error;
+    const nlohmann::json s = summary(dir);
+    EXPECT_TRUE(s["arrived"].get<bool>()) << goal << ": " << s.dump(2);
+    EXPECT_EQ(s["collisions"], 0) << goal;
+    // Every decision is in decisions.csv, with the state it was taken in.
+    const std::string dec = slurp(dir + "/decisions.csv");
+    EXPECT_EQ(dec.rfind("t_s,O,LM,CO,RE,HE,unit,reason,reward\n", 0), 0U);
+    EXPECT_NE(dec.find(",deliberative,"), std::string::npos);
+  }
+}
+
 TEST(SimRunnerScenario, PersonCrossingIsNeverHit) {
   // The walkers keep their scripts (they wait for the chair rather than walk
   // through it); the chair must never touch them or a wall meanwhile.

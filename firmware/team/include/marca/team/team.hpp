@@ -95,6 +95,7 @@ struct TeamCounters {
 inline constexpr std::size_t kLegPoints = 2 * agents::planner::kMaxWaypoints + 8;
 struct Leg {
   agents::world::Name place;
+  agents::navigational::Point2 place_pose{};  // the go-to's pose; the leg may end short of it (transit)
   std::array<agents::navigational::Point2, kLegPoints> points{};
   std::uint8_t count{0};
 };

@@ -30,10 +30,19 @@ struct NavRewardInputs {
 inline constexpr double kEnergyDeficitPerLevelPerS = 0.5;
 // Cost of every second on the route (an episode's sum rewards being quick).
 inline constexpr double kTimeCostPerS = 0.5;
-// Interaction effort per second the unit drives.
+// Effort per second the unit drives, at full energy: the person's
+// interaction effort (HUMAN) and the robot's planning effort (DELIBERATIVE);
+// REACTIVE needs neither.
 inline constexpr double kEffortHumanPerS = 2.0;
 inline constexpr double kEffortDeliberativePerS = 0.5;
 inline constexpr double kEffortReactivePerS = 0.0;
+// Scarcity: each level the effort's own energy is below high multiplies its
+// rate by (1 + k levels). The person's effort weighs on HE, the robot's on RE:
+// a tired person's help and a flat battery's planning cost more. At equal
+// levels (RE = HE) HUMAN still costs most; with a low battery and a rested
+// person, the person's help costs less than the robot's planning.
+inline constexpr double kHumanScarcityPerLevel = 0.5;
+inline constexpr double kRobotScarcityPerLevel = 2.0;
 // Route progress, per metre (both signs); |progress| is capped at
 // kMaxProgressSpeedMps * dt_s (odometry glitches must not pay).
 inline constexpr double kRewardPerProgressM = 5.0;
@@ -63,8 +72,11 @@ struct NavRewardTerms {
 // Non-finite or negative dt_s and non-finite progress count as 0.
 [[nodiscard]] NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept;
 [[nodiscard]] double nav_reward(const NavRewardInputs& in) noexcept;
-// The interaction effort rate of an action (per second).
+// The effort rate of an action (per second) at full energy.
 [[nodiscard]] double nav_effort_per_s(NavAction a) noexcept;
+// The effort rate with the scarcity of the energy it draws on (RE, HE 0..2,
+// other values read as low).
+[[nodiscard]] double nav_effort_per_s(NavAction a, std::uint8_t robot_energy, std::uint8_t human_energy) noexcept;
 
 // Collects one reselection period's facts cycle by cycle (the agent's
 // step_reward() then takes them). Real-time safe; a cycle with a non-finite

@@ -37,7 +37,7 @@ struct FactorConfig {
   double map_tolerance_m{0.15};
   double obstacle_corridor_half_m{0.45};
   double obstacle_distance_m{1.5};
-  // LM: no 0.2 m of progress toward the subgoal for 8 s.
+  // LM: no 0.2 m of progress along the route to the subgoal for 8 s.
   double progress_m{0.2};
   std::int64_t local_minimum_ms{8000};
   // CO: a critical door within 2.5 m ahead whose span the laser sees closed.
@@ -80,8 +80,10 @@ class NavFactors {
   void new_goal(const Point2& goal, std::int64_t now_ms) noexcept;
   // `target`: the point the chair is heading for (lookahead or goal), world frame.
   // `person_alerts`: the Sentry's running count of alerts the person raised.
+  // `remaining_m`: what is left of the route to the goal (negative: the
+  // straight-line distance counts), the local-minimum factor's progress measure.
   const FactorValues& update(const hal::SensorSnapshot& s, const Pose2& pose, const Point2& target,
-                             std::uint32_t person_alerts, std::int64_t now_ms) noexcept;
+                             std::uint32_t person_alerts, std::int64_t now_ms, double remaining_m = -1.0) noexcept;
   [[nodiscard]] const FactorValues& values() const noexcept { return values_; }
 
   // Pieces, for the tests.

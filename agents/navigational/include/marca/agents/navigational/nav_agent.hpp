@@ -63,6 +63,8 @@ struct NavShared {
   Point2 target{};  // what the factors look toward
   std::array<Point2, kMaxWaypoints> planned{};
   std::size_t planned_count{0};
+  Point2 planned_for{};  // the go-to pose the planned path serves (its end may be a transit point)
+  std::size_t route_segment{0};  // progress along the planned path: the segment the chair is on
   std::string_view fail_reason{};  // set by a unit that gave up (static text)
   NavFactors factors{};
   // Prompts to the person (CAN frames for node 5), drained by the HAL side.
@@ -183,6 +185,10 @@ class NavigationalAgent final : public cas::CasAgent {
   // A planned path for the next go-to (the Planner/World Modeller supplies it;
   // without one the deliberative unit drives the straight line to the goal).
   [[nodiscard]] bool set_planned_path(std::span<const Point2> waypoints) noexcept;
+  // A path planned for the go-to whose (World Modeller) pose is `for_goal`; a
+  // go-to of that pose then drives to the path's end, which for a corridor
+  // passed on the way is the point abreast of the next door (Planner).
+  [[nodiscard]] bool set_planned_path(std::span<const Point2> waypoints, const Point2& for_goal) noexcept;
   void configure_factors(const FactorConfig& f) noexcept { sh_.factors.configure(f); }
   [[nodiscard]] bool add_place(std::string_view label, std::uint16_t index) noexcept {
     return human_.add_place(label, index);
@@ -218,6 +224,7 @@ class NavigationalAgent final : public cas::CasAgent {
   double last_goal_distance_m_{-1.0};
   std::int64_t last_cycle_ms_{0};
   bool sentry_stop_{false};
+  bool last_sentry_stop_{false};  // the reward pays a stop at its onset
   cas::RuleSelector selector_{cas::SelectorRule{&cas::intuitive_navigation_rule}};
 };
 

@@ -110,6 +110,9 @@ class PlannerAgent final : public cas::CasAgent {
   void doors() noexcept;
   void choose() noexcept;
   void build(const Route& first, const Route* fallback) noexcept;
+  // Where the leg to the route's place j ends: its pose, or for a corridor
+  // passed on the way the point on its axis abreast of the next door.
+  void transit_point(const Route& r, std::size_t j, double& x_m, double& y_m) const noexcept;
   [[nodiscard]] bool make_plan(const Route& r, Plan& out, bool compact) noexcept;
   [[nodiscard]] bool write_plan(const Plan& p, cas::TermSlot& out) const noexcept;
   void fail(std::string_view why) noexcept;
@@ -144,6 +147,9 @@ class PlannerAgent final : public cas::CasAgent {
   Plan scratch_{};
   cas::TermSlot term_{};
   cas::TermSlot robot_{};
+  double start_x_m_{0.0};  // the chair's pose when located metrically
+  double start_y_m_{0.0};
+  bool start_pose_known_{false};
   acl::BoundedText<64> last_failure_{};
   acl::BoundedText<64> fail_text_{};  // the reason handed to the CAS (kept as a view)
   std::int64_t utc_offset_ms_{0};
