@@ -12,7 +12,7 @@ double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noex
   } else if (!f(cas::kFeatureObstacle) && !f(cas::kFeatureLocalMinimum)) {
     pick = NavAction::kDeliberative;
   }
-  return action == static_cast<std::size_t>(pick) ? kNavPriorQ : 0.0;
+  return action == static_cast<std::size_t>(pick) ? kNavPriorQ : kNavPriorOtherQ;
 }
 
 LearnerConfig nav_learner_config() noexcept {

@@ -362,8 +362,11 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   const Point2 target = active_action() != cas::kNoTerm ? sh_.target
                                                          : Point2{pose.x_m + std::cos(pose.theta_rad),
                                                                   pose.y_m + std::sin(pose.theta_rad)};
-  const bool driving = active_action() != cas::kNoTerm && sh_.goal_set;
-  const double remaining = driving ? remaining_m(sh_) : -1.0;
+  // Every period a navigation unit runs costs its time and effort, also one
+  // without a metric goal (the person guiding to a label): a unit that gets
+  // nowhere must not look free to the learner.
+  const bool driving = active_action() != cas::kNoTerm;
+  const double remaining = driving && sh_.goal_set ? remaining_m(sh_) : -1.0;
   (void)sh_.factors.update(s, pose, target, person_alerts, now_ms, remaining);
   // This cycle's share of the reward period: progress along the route to the
   // subgoal, the nearest return, the onset of a Sentry stop (one penalty per
@@ -372,7 +375,7 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   last_sentry_stop_ = sentry_stop_;
   if (driving) {
     const double d = remaining;
-    const double progress = last_goal_distance_m_ >= 0.0 ? last_goal_distance_m_ - d : 0.0;
+    const double progress = last_goal_distance_m_ >= 0.0 && d >= 0.0 ? last_goal_distance_m_ - d : 0.0;
     last_goal_distance_m_ = d;
     double nearest = 1e9;
     for (std::size_t i = 0; i < s.laser.beam_count && i < s.laser.ranges_m.size(); ++i) {

@@ -1,22 +1,10 @@
 // SimEpisodeRunner: one episode = one lockstep simulated mission (episode.hpp).
 #include "marca/experiment/episode.hpp"
 
-#include <mutex>
-
 #include "marca/simrun/mission.hpp"
 
 namespace marca::experiment {
 
-namespace {
-// Two missions stepping ODE at once abort inside ODE ("ODE INTERNAL ERROR 1:
-// assertion current_job->m_dependencies_count != 0 failed in ReleaseAJob()"):
-// ODE's default step threading implementation is one per process, shared by
-// every dWorld. Until sim::World gives each world its own
-// (dThreadingAllocateSelfThreadedImplementation +
-// dWorldSetStepThreadingImplementation), missions run one at a time and
-// parallelism comes from shards in separate processes (docs/experiment.md).
-std::mutex g_ode_mutex;
-}  // namespace
 
 EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::SmartSelector& selector) {
   EpisodeOutcome out;
@@ -36,11 +24,9 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   o.write_files = false;
   o.nav_selector = &selector;
   o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
-  simrun::MissionResult r;
-  {
-    const std::lock_guard<std::mutex> lock(g_ode_mutex);
-    r = simrun::run_mission(o);
-  }
+  // Missions may run in parallel: each sim::World has its own ODE step
+  // threading implementation (sim/src/world.cpp).
+  const simrun::MissionResult r = simrun::run_mission(o);
   if (r.exit_code != 0) {
     out.error = "episode " + std::to_string(spec.episode) + " of seed " + std::to_string(spec.seed) + " (" +
                 std::string(spec.policy) + ", " + out.variant + "): " + r.error;

@@ -520,6 +520,7 @@ class Mission {
       // gives it a thread of its own).
       tm.step_planner(clock.now_ns());
       record_plan();
+      give_person_the_way();
       // What drove the chair this cycle: the Navigational Agent's skill unit,
       // the person's stick, or nothing.
       const auto& dc = ctl.drive_counters();
@@ -601,6 +602,28 @@ class Mission {
     trace_ = std::make_unique<DecisionTrace>(inner, rows);
     team_->navigational().set_selector(*trace_);
     return true;
+  }
+
+  // The simulated person knows the building: asked to guide the chair to a
+  // place, they take the way the Planner found for that step (the corridors,
+  // the doors), not a straight line through the walls.
+  void give_person_the_way() {
+    sim::human::Person& person = sim_->person;
+    if (!person.guiding()) {
+      guide_given_ = false;
+      return;
+    }
+    if (guide_given_) return;
+    guide_given_ = true;
+    const std::uint16_t idx = person.task_param();
+    if (idx >= in_.places.places.size()) return;
+    const std::string& name = in_.places.places[idx].name;
+    const team::Leg* leg = team_->leg_for(name);
+    if (leg == nullptr) return;  // no plan leg: the person heads for the place
+    std::vector<sim::Point2> way;
+    for (std::size_t i = 0; i < leg->count; ++i) way.push_back({leg->points[i].x_m, leg->points[i].y_m});
+    way.push_back({in_.places.places[idx].pose.x_m, in_.places.places[idx].pose.y_m});
+    person.set_guide_path(std::move(way));
   }
 
   // The planner's newest plan: its grid legs become route.csv.
@@ -977,6 +1000,7 @@ class Mission {
   agents::cas::RuleSelector rule_{agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule}};
   std::unique_ptr<DecisionTrace> trace_;
   std::uint32_t plans_recorded_{0};
+  bool guide_given_{false};
   std::array<std::uint64_t, 7> journal_seen_{};
   std::int64_t halted_ns_{0};
   MissionSummary summary_;

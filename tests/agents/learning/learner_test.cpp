@@ -346,7 +346,7 @@ TEST(Frozen, GreedyAndNoUpdates) {
   }
   EXPECT_EQ(l.counters().updates, 0U);
   EXPECT_EQ(l.counters().frozen_rewards, 500U);
-  EXPECT_DOUBLE_EQ(l.q(s, 0), 0.0);
+  EXPECT_DOUBLE_EQ(l.q(s, 0), kNavPriorOtherQ);  // the prior, untouched
   l.set_frozen(false);
   l.learn_action(s, 0, 100.0, s);
   EXPECT_EQ(l.counters().updates, 1U);

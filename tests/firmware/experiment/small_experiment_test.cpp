@@ -9,10 +9,11 @@
 namespace marca::experiment {
 namespace {
 
-// DISABLED_ until run_mission applies MissionOptions::tweak and fills
-// total_reward from the Navigational Agent (the lead's wiring in
-// firmware/simrun is in progress): without it every reward is 0. Run it with
-// --gtest_also_run_disabled_tests; enable by removing the prefix.
+// DISABLED_: the learned policy does not beat the rule yet. On this small
+// run (2 seeds x (12 + 4) episodes) Q-learning scores -55.2 per evaluation
+// episode against the rule's 18.4 (issue 6's closing note says why). Run it
+// with --gtest_also_run_disabled_tests; enable it by removing the prefix once
+// it passes.
 TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
   ExperimentConfig c;
   c.episodes = 12;

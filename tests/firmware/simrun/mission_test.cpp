@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 
+#include "marca/agents/cas/selector.hpp"
 #include "marca/simrun/mission.hpp"
 
 namespace {
@@ -164,6 +165,48 @@ TEST(SimRunnerScenario, RoomsBehindTheStartAreReachedThroughTheCorridor) {
     EXPECT_EQ(dec.rfind("t_s,O,LM,CO,RE,HE,unit,reason,reward\n", 0), 0U);
     EXPECT_NE(dec.find(",deliberative,"), std::string::npos);
   }
+}
+
+// Picks the named unit whenever it is eligible (else the first eligible one).
+class AlwaysUnit final : public marca::agents::cas::SmartSelector {
+ public:
+  explicit AlwaysUnit(std::string_view name) : name_(name) {}
+  marca::agents::cas::UnitChoice select(const marca::agents::cas::SelectorState&, marca::agents::cas::ActionKind,
+                                 const std::array<marca::agents::cas::SkillUnit*, marca::agents::cas::kSkillUnits>& units,
+                                 const std::array<bool, marca::agents::cas::kSkillUnits>& eligible) noexcept override {
+    std::uint8_t first = 0xFF;
+    for (std::uint8_t k = 0; k < units.size(); ++k) {
+      if (!eligible[k] || units[k] == nullptr) continue;
+      if (units[k]->name() == name_) return {k, "test: always"};
+      if (first == 0xFF) first = k;
+    }
+    return {first, "test: first eligible"};
+  }
+  void reward(const marca::agents::cas::SelectorState&, std::uint8_t, double,
+              const marca::agents::cas::SelectorState&) noexcept override {}
+
+ private:
+  std::string_view name_;
+};
+
+// The HUMAN skill unit alone: the simulated person guides the chair with the
+// joystick to every place of the plan, along the leg the Planner found.
+// DISABLED: it does not pass yet. The person steers the chair into the lab's
+// doorway at an angle, the Sentry stops it against the frame (forward and
+// turning), and the person's simple steering law has no way out (issue 6's
+// closing note). Run it with --gtest_also_run_disabled_tests.
+TEST(SimRunnerScenario, DISABLED_ThePersonGuidesTheChairWhenTheHumanUnitIsChosen) {
+  const std::string dir = out_dir("human_only");
+  AlwaysUnit human("human");
+  MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir);
+  o.goal = "meeting room";
+  o.nav_selector = &human;
+  const MissionResult r = run_mission(o);
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const nlohmann::json s = summary(dir);
+  EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
+  EXPECT_EQ(s["collisions"], 0);
+  EXPECT_GE(s["human_interventions"].get<int>(), 1);
 }
 
 TEST(SimRunnerScenario, PersonCrossingIsNeverHit) {

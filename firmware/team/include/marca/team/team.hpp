@@ -167,6 +167,14 @@ class Team final : public controller::MotionPlanner {
   }
   // The skill unit driving now ("reactive", "deliberative", "human") or "idle".
   [[nodiscard]] std::string_view active_skill() const noexcept;
+  // The current plan's leg to `place` as the Navigational Agent drives it
+  // (doors met square on); null when the plan has none. Loop thread only.
+  [[nodiscard]] const Leg* leg_for(std::string_view place) const noexcept {
+    for (std::size_t k = 0; k < leg_count_; ++k) {
+      if (legs_[k].place.view() == place) return &legs_[k];
+    }
+    return nullptr;
+  }
   [[nodiscard]] std::int64_t utc_ms(std::int64_t now_ns) const noexcept {
     return now_ns / 1'000'000 + cfg_.utc_offset_ms;
   }

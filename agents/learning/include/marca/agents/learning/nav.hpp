@@ -24,8 +24,14 @@ inline constexpr std::size_t kNavActionCount = 3;
 inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kNavActionCount};
 
 // The intuitive rule as a prior: the action it picks starts at kNavPriorQ,
-// the others at 0 (so an untrained or fallback table behaves like the rule).
+// the others at kNavPriorOtherQ (so an untrained or fallback table behaves
+// like the rule). The gap is about one return's size (a typical reselection
+// period pays -2..+1.5, gamma 0.9): after its first samples the rule's own
+// action stays ahead of untried ones, which exploration must try before they
+// can win. With the others at 0 the rule's action, once sampled at a negative
+// value, lost at once to every untried action.
 inline constexpr double kNavPriorQ = 1.0;
+inline constexpr double kNavPriorOtherQ = -10.0;
 [[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state,
                                          std::size_t action) noexcept;
 

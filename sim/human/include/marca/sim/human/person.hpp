@@ -129,6 +129,8 @@ class Person {
   [[nodiscard]] double fatigue() const noexcept { return fatigue_; }
   [[nodiscard]] bool guiding() const noexcept { return task_.active && task_.prompt.kind == hal::hmi::PromptKind::kGuide; }
   [[nodiscard]] bool busy() const noexcept { return task_.active; }
+  // The prompt being worked on: its kind and parameter (a place or door index).
+  [[nodiscard]] std::uint16_t task_param() const noexcept { return task_.prompt.param; }
   // Guiding suspended by the person's own "stop" until "resume".
   [[nodiscard]] bool paused() const noexcept { return paused_; }
   [[nodiscard]] const hal::JoystickState& joystick() const noexcept { return stick_; }
