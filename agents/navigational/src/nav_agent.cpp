@@ -136,7 +136,16 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   const PursuitOutput po = carrot_.step(sh_.pose, sh_.speed_mps);
   sh_.target = po.done ? sh_.goal : po.lookahead;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
-  const VfhResult r = vfh_.step(sh_.snapshot->laser, goal_direction(sh_, sh_.target), sh_.speed_mps);
+  const double to_target = goal_direction(sh_, sh_.target);
+  if (std::fabs(to_target) > sh_.cfg.reactive_turn_rad) {
+    // The carrot is beside or behind: turn on the spot toward it first. VFH+
+    // only sees ahead and would pick the free valley nearest the goal sector,
+    // which is often straight on, away from the route.
+    last_free_ms_ = now_ms;
+    sh_.out = NavTwist{0.0, std::copysign(sh_.cfg.reactive_turn_rad_s, to_target)};
+    return SkillStatus::kRunning;
+  }
+  const VfhResult r = vfh_.step(sh_.snapshot->laser, to_target, sh_.speed_mps);
   if (r.ok) {
     last_free_ms_ = now_ms;
     sh_.out = NavTwist{r.v_mps, r.omega_rad_s};

@@ -621,8 +621,9 @@ class Mission {
     const team::Leg* leg = team_->leg_for(name);
     if (leg == nullptr) return;  // no plan leg: the person heads for the place
     std::vector<sim::Point2> way;
+    // The leg's end is the step's goal (short of a corridor's pose when the
+    // corridor is only passed).
     for (std::size_t i = 0; i < leg->count; ++i) way.push_back({leg->points[i].x_m, leg->points[i].y_m});
-    way.push_back({in_.places.places[idx].pose.x_m, in_.places.places[idx].pose.y_m});
     person.set_guide_path(std::move(way));
   }
 

@@ -220,7 +220,12 @@ void Person::drive(std::int64_t now_ns) {
   }
   const double err = wrap_pi(std::atan2(dy, dx) - pose_.theta_rad);
   double x = std::clamp(cfg_.turn_gain * err, -1.0, 1.0);  // + = turn left (CCW)
-  double y = cfg_.max_forward * std::max(0.0, std::cos(err));
+  // Forward only while roughly facing the target; beyond turn_on_spot_rad the
+  // person turns on the spot first (a chair 1.1 m long driven forward while
+  // turning sweeps its footrests into door frames).
+  const double c0 = std::cos(cfg_.turn_on_spot_rad);
+  const double facing = std::clamp((std::cos(err) - c0) / (1.0 - c0), 0.0, 1.0);
+  double y = cfg_.max_forward * facing;
   if (final_leg && cfg_.slow_radius_m > 0.0) y *= std::min(1.0, 0.3 + dist / cfg_.slow_radius_m);
   // Hand tremor: noise low-pass filtered between corrections, larger when tired.
   const double sigma = cfg_.joystick_noise * (1.0 + cfg_.fatigue.noise_gain * fatigue_);

@@ -190,12 +190,9 @@ class AlwaysUnit final : public marca::agents::cas::SmartSelector {
 };
 
 // The HUMAN skill unit alone: the simulated person guides the chair with the
-// joystick to every place of the plan, along the leg the Planner found.
-// DISABLED: it does not pass yet. The person steers the chair into the lab's
-// doorway at an angle, the Sentry stops it against the frame (forward and
-// turning), and the person's simple steering law has no way out (issue 6's
-// closing note). Run it with --gtest_also_run_disabled_tests.
-TEST(SimRunnerScenario, DISABLED_ThePersonGuidesTheChairWhenTheHumanUnitIsChosen) {
+// joystick along the leg the Planner found for each step (turning on the spot
+// before driving on, as a person steering a long chair through doors does).
+TEST(SimRunnerScenario, ThePersonGuidesTheChairWhenTheHumanUnitIsChosen) {
   const std::string dir = out_dir("human_only");
   AlwaysUnit human("human");
   MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir);
@@ -207,6 +204,25 @@ TEST(SimRunnerScenario, DISABLED_ThePersonGuidesTheChairWhenTheHumanUnitIsChosen
   EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
   EXPECT_EQ(s["collisions"], 0);
   EXPECT_GE(s["human_interventions"].get<int>(), 1);
+}
+
+// Learning never overrides safety: whichever unit a selector keeps choosing,
+// at a closed critical door and among walkers the Sentry keeps the chair off
+// every obstacle.
+TEST(SimRunnerScenario, NoUnitAloneEverHitsAnything) {
+  for (const char* unit : {"reactive", "deliberative", "human"}) {
+    for (const char* scenario : {"critical_door", "person_crossing"}) {
+      const std::string dir = out_dir(std::string("only_") + unit + "_" + scenario);
+      AlwaysUnit only(unit);
+      MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + scenario + ".yaml", dir);
+      o.nav_selector = &only;
+      o.duration_s = 90.0;
+      const MissionResult r = run_mission(o);
+      ASSERT_EQ(r.exit_code, 0) << r.error;
+      const nlohmann::json s = summary(dir);
+      EXPECT_EQ(s["collisions"], 0) << unit << " in " << scenario << ": " << s["collision_events"].dump();
+    }
+  }
 }
 
 TEST(SimRunnerScenario, PersonCrossingIsNeverHit) {

@@ -40,6 +40,9 @@ struct NavConfig {
   // lookahead point) ends after `rejoin_clear_steps` clear steps and fails
   // after `detour_max_ms`.
   double path_blocked_m{1.0};
+  // Reactive unit: a carrot more than this off the heading is turned to on the spot.
+  double reactive_turn_rad{1.2};
+  double reactive_turn_rad_s{0.6};
   std::size_t rejoin_clear_steps{5};
   std::int64_t detour_max_ms{20'000};
   // Human unit: joystick -> (v, omega) scaling, and the prompt's timeout.

@@ -58,7 +58,8 @@ struct PersonConfig {
   double max_forward{0.8};       // joystick y while driving straight
   double turn_gain{1.5};         // joystick x per radian of heading error
   double slow_radius_m{1.0};     // y scales down within this distance of the goal
-  double waypoint_radius_m{0.5};
+  double turn_on_spot_rad{0.5};  // heading error above which the person turns without driving on
+  double waypoint_radius_m{0.3};
   double goal_tolerance_m{0.4};
   double confirm_probability{1.0};       // confirm-route answered ack (else refused)
   double prefer_first_route_probability{0.8};  // pick route 0 (the planner's best) ...
