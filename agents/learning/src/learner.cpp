@@ -274,11 +274,17 @@ double TabularLearner::value(std::size_t state, std::size_t action) const noexce
   return tables_[0].q(state, action);
 }
 
+double TabularLearner::greedy_score(std::size_t state, std::size_t action) const noexcept {
+  const double v = value(state, action);
+  if (!(cfg_.pessimism > 0.0)) return v;
+  return v - cfg_.pessimism / std::sqrt(1.0 + static_cast<double>(visits(state, action)));
+}
+
 std::uint8_t TabularLearner::best_action(std::size_t state) const noexcept {
   if (actions_.count == 0) return kNoAction;
   std::uint8_t best = 0;
   for (std::size_t a = 1; a < actions_.count; ++a) {
-    if (value(state, a) > value(state, best)) best = static_cast<std::uint8_t>(a);
+    if (greedy_score(state, a) > greedy_score(state, best)) best = static_cast<std::uint8_t>(a);
   }
   return best;
 }
@@ -310,11 +316,11 @@ std::uint8_t TabularLearner::greedy(std::size_t state,
   std::uint32_t ties = 0;
   for (std::size_t a = 0; a < actions_.count; ++a) {
     if (!eligible[a]) continue;
-    const double v = value(state, a);
-    if (best == kNoAction || v > value(state, best)) {
+    const double v = greedy_score(state, a);
+    if (best == kNoAction || v > greedy_score(state, best)) {
       best = static_cast<std::uint8_t>(a);
       ties = 1;
-    } else if (v == value(state, best) && random_ties) {
+    } else if (v == greedy_score(state, best) && random_ties) {
       // Reservoir choice among equal values: an untrained table explores
       // evenly instead of always taking the first action.
       ++ties;

@@ -18,6 +18,7 @@ double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noex
 LearnerConfig nav_learner_config() noexcept {
   LearnerConfig c{};
   c.prior = &nav_intuitive_prior;
+  c.pessimism = kNavPessimism;
   return c;
 }
 

@@ -1,10 +1,22 @@
 // SimEpisodeRunner: one episode = one lockstep simulated mission (episode.hpp).
 #include "marca/experiment/episode.hpp"
 
+#include <mutex>
+
 #include "marca/simrun/mission.hpp"
 
 namespace marca::experiment {
 
+namespace {
+// Missions run one at a time in a process. sim::World gives every world its
+// own ODE step threading implementation, which stopped the abort two missions
+// used to hit in ReleaseAJob(), but ODE keeps more process-wide state (its
+// collision scratch data, its random number generator): with two missions
+// stepping at once an experiment's results depended on --jobs (a run with
+// --jobs 2 counted 2 collisions that the same run with --jobs 1 does not have).
+// Parallelism comes from shards in separate processes (docs/experiment.md).
+std::mutex g_ode_mutex;
+}  // namespace
 
 EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::SmartSelector& selector) {
   EpisodeOutcome out;
@@ -24,9 +36,11 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   o.write_files = false;
   o.nav_selector = &selector;
   o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
-  // Missions may run in parallel: each sim::World has its own ODE step
-  // threading implementation (sim/src/world.cpp).
-  const simrun::MissionResult r = simrun::run_mission(o);
+  simrun::MissionResult r;
+  {
+    const std::lock_guard<std::mutex> lock(g_ode_mutex);
+    r = simrun::run_mission(o);
+  }
   if (r.exit_code != 0) {
     out.error = "episode " + std::to_string(spec.episode) + " of seed " + std::to_string(spec.seed) + " (" +
                 std::string(spec.policy) + ", " + out.variant + "): " + r.error;

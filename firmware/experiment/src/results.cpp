@@ -20,6 +20,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The inverse of nav_state_index: (((O*2 + LM)*2 + CO)*3 + RE)*3 + HE.
+NavState decode_state(std::size_t k) {
+  NavState n{};
+  n[4] = static_cast<std::uint8_t>(k % 3);
+  k /= 3;
+  n[3] = static_cast<std::uint8_t>(k % 3);
+  k /= 3;
+  n[2] = static_cast<std::uint8_t>(k % 2);
+  k /= 2;
+  n[1] = static_cast<std::uint8_t>(k % 2);
+  n[0] = static_cast<std::uint8_t>(k / 2);
+  return n;
+}
+
 // The paper's Fig 6 numbers (section 5).
 constexpr double kPaperLearnedMean = 3167.0;
 constexpr double kPaperLearnedSd = 29.4;
@@ -107,7 +121,8 @@ json run_json(const RunRecord& r) {
   for (const QStep& q : r.q_steps) steps.push_back(json{q.step, q.episode, q.which, q.q[0], q.q[1], q.q[2]});
   return json{{"policy", r.policy},  {"seed", r.seed},       {"learns", r.learns},
               {"episodes", eps},     {"state_visits", r.state_visits},
-              {"q_steps", steps},    {"q_steps_dropped", r.q_steps_dropped}};
+              {"q_steps", steps},    {"q_steps_dropped", r.q_steps_dropped},
+              {"final_q", r.final_q}};
 }
 
 bool run_from_json(const json& j, RunRecord& r, std::string& error, const std::string& where) {
@@ -116,6 +131,13 @@ bool run_from_json(const json& j, RunRecord& r, std::string& error, const std::s
       !get(j, "learns", r.learns, error, where) || !get(j, "episodes", eps, error, where) ||
       !get(j, "state_visits", r.state_visits, error, where) || !get(j, "q_steps", steps, error, where) ||
       !get(j, "q_steps_dropped", r.q_steps_dropped, error, where)) {
+    return false;
+  }
+  // Optional (older shard files have none): the learnt table.
+  if (j.contains("final_q") && !get(j, "final_q", r.final_q, error, where)) return false;
+  if (!r.final_q.empty() && r.final_q.size() != kNavStates) {
+    error = where + ": final_q has " + std::to_string(r.final_q.size()) + " states, expected " +
+            std::to_string(kNavStates);
     return false;
   }
   const std::string w = where + " (" + r.policy + ", seed " + std::to_string(r.seed) + ")";
@@ -239,6 +261,32 @@ json policy_block(const ExperimentConfig& cfg, const std::vector<const RunRecord
   b["unit_share"] = share;
   b["stop_reasons"] = stops;
   b["state_visits"] = visits;
+  // The learnt policy: for every state decided in, the mean Q across seeds of
+  // each action and the greedy action of that mean (learners only).
+  if (!runs.empty() && runs.front()->learns) {
+    json pol = json::array();
+    for (std::size_t k = 0; k < kNavStates; ++k) {
+      if (visits[k] == 0) continue;
+      std::array<double, 3> mean{};
+      std::size_t n = 0;
+      for (const RunRecord* r : runs) {
+        if (r->final_q.size() != kNavStates) continue;
+        for (std::size_t a = 0; a < 3; ++a) mean[a] += r->final_q[k][a];
+        ++n;
+      }
+      if (n == 0) continue;
+      std::size_t best = 0;
+      for (std::size_t a = 0; a < 3; ++a) {
+        mean[a] /= static_cast<double>(n);
+        if (mean[a] > mean[best]) best = a;
+      }
+      pol.push_back(json{{"state", format_state(decode_state(k))},
+                         {"visits", visits[k]},
+                         {"q", mean},
+                         {"best", kNavUnits[best]}});
+    }
+    b["policy_table"] = pol;
+  }
   // Learning curve across seeds, episode by episode (training then evaluation).
   json cm = json::array(), csd = json::array(), cci = json::array();
   for (std::size_t e = 0; e < per_run; ++e) {

@@ -153,6 +153,12 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
         }
       }
       rec.episodes.push_back(std::move(er));
+      if (policy->learns() && e + 1 == cfg.episodes) {
+        rec.final_q.assign(kNavStates, std::array<double, 3>{});
+        for (std::size_t k = 0; k < kNavStates; ++k) {
+          for (std::size_t a = 0; a < 3; ++a) rec.final_q[k][a] = policy->q(k, a);
+        }
+      }
       ProgressEvent ev;
       {
         std::lock_guard<std::mutex> lk(mu);

@@ -409,3 +409,35 @@ TEST(Determinism, SameSeedSameChoices) {
 
 }  // namespace
 }  // namespace marca::agents::learning::test
+
+namespace marca::agents::learning {
+namespace {
+
+// Pessimism: a value learnt from one sample does not displace a well-sampled
+// action whose estimate is only a little lower; a large enough lead does.
+TEST(Pessimism, ThinEvidenceDoesNotWinTheGreedyChoice) {
+  LearnerConfig c;
+  c.prior = nullptr;
+  c.gamma = 0.0;  // Q = the sample mean of the rewards
+  c.pessimism = 5.0;
+  static QLearning l(c, kNavStateSpace, kNavActions);
+  l.reset();
+  const std::size_t s = 3;
+  for (int k = 0; k < 100; ++k) l.learn_action(s, 1, 1.0, s);  // deliberative: 1.0, sampled a lot
+  l.learn_action(s, 2, 2.0, s);                                 // reactive: 2.0, once
+  EXPECT_GT(l.q(s, 2), l.q(s, 1));
+  EXPECT_EQ(l.best_action(s), 1U);  // 2.0 - 5/sqrt(2) < 1.0 - 5/sqrt(101)
+  EXPECT_NEAR(l.greedy_score(s, 2), 2.0 - 5.0 / std::sqrt(2.0), 1e-12);
+  l.learn_action(s, 2, 9.0, s);  // a second, much better sample: the mean leads by far
+  EXPECT_EQ(l.best_action(s), 2U);
+  // Without pessimism the plain argmax takes the single sample at once.
+  c.pessimism = 0.0;
+  static QLearning plain(c, kNavStateSpace, kNavActions);
+  plain.reset();
+  for (int k = 0; k < 100; ++k) plain.learn_action(s, 1, 1.0, s);
+  plain.learn_action(s, 2, 2.0, s);
+  EXPECT_EQ(plain.best_action(s), 2U);
+}
+
+}  // namespace
+}  // namespace marca::agents::learning

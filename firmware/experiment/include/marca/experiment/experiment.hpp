@@ -59,6 +59,8 @@ struct RunRecord {
   std::array<std::uint64_t, kNavStates> state_visits{};  // decisions taken in each state
   std::vector<QStep> q_steps;
   std::uint64_t q_steps_dropped{0};
+  // Learners: the table after training, Q[state][action] (HUMAN, DELIBERATIVE, REACTIVE).
+  std::vector<std::array<double, 3>> final_q;
 };
 
 struct ShardFile {

@@ -57,6 +57,11 @@ struct LearnerConfig {
   PriorFn prior{nullptr};
   // Evaluation: greedy choices, no table updates.
   bool frozen{false};
+  // Pessimism of the greedy choice (Q-learning, SARSA, Double Q): an action
+  // scores Q(s,a) - pessimism / sqrt(1 + n(s,a)), so a value learnt from a
+  // few samples must beat a well-sampled one by more than its uncertainty
+  // before the greedy policy takes it. 0: plain argmax. Reward units.
+  double pessimism{0.0};
 };
 using QLearningConfig = LearnerConfig;
 using SarsaConfig = LearnerConfig;
@@ -136,6 +141,8 @@ class TabularLearner : public cas::SmartSelector {
   [[nodiscard]] double q(std::size_t state, std::size_t action) const noexcept;
   // Updates of the pair (Double Q: both tables together).
   [[nodiscard]] std::uint32_t visits(std::size_t state, std::size_t action) const noexcept;
+  // What the greedy choice compares: q() less the pessimism term.
+  [[nodiscard]] double greedy_score(std::size_t state, std::size_t action) const noexcept;
   // Greedy action over all actions; ties: the lowest index.
   [[nodiscard]] std::uint8_t best_action(std::size_t state) const noexcept;
   // The learning rate the pair's next update uses (table 0).

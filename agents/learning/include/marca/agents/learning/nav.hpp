@@ -32,6 +32,9 @@ inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kN
 // value, lost at once to every untried action.
 inline constexpr double kNavPriorQ = 1.0;
 inline constexpr double kNavPriorOtherQ = -10.0;
+// The greedy choice's pessimism (LearnerConfig::pessimism): about the spread
+// of a state's Q estimates after a handful of noisy samples.
+inline constexpr double kNavPessimism = 5.0;
 [[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state,
                                          std::size_t action) noexcept;
 
