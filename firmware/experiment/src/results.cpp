@@ -6,6 +6,8 @@
 #include <cstdarg>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <type_traits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -62,10 +64,55 @@ json config_json(const ExperimentConfig& c) {
 }
 
 template <typename T>
+struct is_std_array : std::false_type {};
+template <typename U, std::size_t N>
+struct is_std_array<std::array<U, N>> : std::true_type {};
+template <typename T>
+struct is_std_vector : std::false_type {};
+template <typename U, typename A>
+struct is_std_vector<std::vector<U, A>> : std::true_type {};
+
+// Whether every number in `v` is representable in T (integers: integral and
+// in range; containers: element by element). Other types are left to get<T>().
+template <typename T>
+bool fits(const json& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return true;
+  } else if constexpr (std::is_integral_v<T>) {
+    if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    if (v.is_number_integer()) {
+      const std::int64_t x = v.get<std::int64_t>();
+      if constexpr (std::is_unsigned_v<T>) {
+        return x >= 0 && static_cast<std::uint64_t>(x) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+      } else {
+        return x >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+               x <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+      }
+    }
+    return !v.is_number();  // a float is refused here; a non-number by get<T>()
+  } else if constexpr (is_std_array<T>::value || is_std_vector<T>::value) {
+    if (!v.is_array()) return true;  // get<T>() reports the wrong type
+    for (const json& e : v) {
+      if (!fits<typename T::value_type>(e)) return false;
+    }
+    return true;
+  } else {
+    return true;
+  }
+}
+
+template <typename T>
 bool get(const json& j, const char* key, T& out, std::string& error, const std::string& where) {
   auto it = j.find(key);
   if (it == j.end()) {
     error = where + ": missing \"" + key + "\"";
+    return false;
+  }
+  // nlohmann converts a float such as 5.1e238 to an integer without a check
+  // (undefined behaviour, found by fuzz_experiment_shard): the numbers must
+  // fit the field's type before the conversion.
+  if (!fits<T>(*it)) {
+    error = where + ": \"" + key + "\" holds a number outside its field's type (" + it->dump().substr(0, 60) + ")";
     return false;
   }
   try {

@@ -165,6 +165,20 @@ TEST(ExperimentMerge, RejectsBrokenShardFiles) {
   err.clear();
   EXPECT_FALSE(shard_from_json(j, s, err));
   EXPECT_NE(err.find("index must be < count"), std::string::npos) << err;
+  // Numbers that do not fit their field (fuzz_experiment_shard found a float
+  // of 5.1e238 converted to an unsigned count: undefined behaviour).
+  for (const char* bad : {"5.1e238", "-3", "2.5", "1e30"}) {
+    j = shard_to_json(run_one(small_config()));
+    j["runs"][0]["episodes"][0]["collisions"] = json::parse(bad);
+    err.clear();
+    EXPECT_FALSE(shard_from_json(j, s, err)) << bad;
+    EXPECT_NE(err.find("\"collisions\" holds a number outside its field's type"), std::string::npos) << err;
+  }
+  j = shard_to_json(run_one(small_config()));
+  j["runs"][0]["state_visits"][3] = -1;
+  err.clear();
+  EXPECT_FALSE(shard_from_json(j, s, err));
+  EXPECT_NE(err.find("\"state_visits\" holds a number"), std::string::npos) << err;
   const std::string dir = tmp_dir("broken");
   std::ofstream(dir + "/shard-0-of-1.json") << "{ not json";
   std::vector<ShardFile> out;
@@ -206,6 +220,28 @@ TEST(ExperimentResults, Schema) {
   EXPECT_NEAR(c["paper"]["diff_pct"].get<double>(), 12.62, 0.01);
   EXPECT_TRUE(c["policies_vs_intuitive"].contains("sarsa"));
   EXPECT_EQ(r["variants"]["11"].size(), 45U);
+  // The learnt policy: every state decided in, with the mean Q of the three
+  // actions and the best; none for the rule.
+  EXPECT_FALSE(r["intuitive"].contains("policy_table"));
+  const json& pol = r["q_learning"]["policy_table"];
+  ASSERT_FALSE(pol.empty());
+  std::size_t visited = 0;
+  for (std::uint64_t v : r["q_learning"]["state_visits"]) visited += v > 0 ? 1U : 0U;
+  EXPECT_EQ(pol.size(), visited);
+  for (const json& row : pol) {
+    EXPECT_GT(row["visits"].get<std::uint64_t>(), 0U);
+    ASSERT_EQ(row["q"].size(), 3U);
+    const std::string best = row["best"];
+    const std::size_t b = best == "human" ? 0 : best == "deliberative" ? 1 : 2;
+    for (std::size_t a = 0; a < 3; ++a) EXPECT_LE(row["q"][a].get<double>(), row["q"][b].get<double>()) << row.dump();
+  }
+  // The shard keeps each run's whole table, and reads it back.
+  const ShardFile shard = run_one(small_config());
+  const ShardFile back = round_trip(shard);
+  for (std::size_t i = 0; i < shard.runs.size(); ++i) {
+    EXPECT_EQ(back.runs[i].final_q, shard.runs[i].final_q);
+    EXPECT_EQ(shard.runs[i].final_q.size(), shard.runs[i].learns ? kNavStates : 0U);
+  }
 }
 
 TEST(ExperimentResults, TrainingEpisodesWhenNoEvaluation) {
