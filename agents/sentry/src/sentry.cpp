@@ -73,6 +73,45 @@ double stopping_distance_m(const SentryConfig& c, double speed_mps) noexcept {
   return v * v / (2.0 * c.brake_decel_mps2) + v * c.reaction_s + c.stop_margin_m;
 }
 
+bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cmd) noexcept {
+  if (c.map == nullptr || !c.map->valid()) return false;
+  const double omega = cmd.omega_rad_s;
+  if (std::fabs(omega) < kStraightOmega) return false;
+  const Footprint& f = c.footprint;
+  const double hw = f.half_width_m + c.contact_margin_m;
+  const double rear = f.rear_m + c.contact_margin_m;
+  // The rear half's outline: the rear edge and the sides back from the axle.
+  constexpr std::size_t kPoints = 7;
+  const std::array<std::array<double, 2>, kPoints> body{{{-rear, hw}, {-rear, 0.0}, {-rear, -hw},
+                                                         {-rear / 2.0, hw}, {-rear / 2.0, -hw},
+                                                         {0.0, hw}, {0.0, -hw}}};
+  // Rotation about the instantaneous centre (0, v / omega), in steps up to the horizon.
+  const double icr_y = cmd.v_mps / omega;
+  constexpr int kSteps = 6;
+  const double turn = omega * c.rear_swing_horizon_s;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double a = turn * static_cast<double>(k) / kSteps;
+    const double ca = std::cos(a);
+    const double sa = std::sin(a);
+    for (const auto& p : body) {
+      // Chair frame after turning by a about the ICR.
+      const double px = p[0];
+      const double py = p[1] - icr_y;
+      const double qx = ca * px - sa * py;
+      const double qy = sa * px + ca * py + icr_y;
+      // World frame.
+      const double ct = std::cos(pose.theta_rad);
+      const double st = std::sin(pose.theta_rad);
+      const double wx = pose.x_m + ct * qx - st * qy;
+      const double wy = pose.y_m + st * qx + ct * qy;
+      std::uint32_t col = 0;
+      std::uint32_t row = 0;
+      if (c.map->to_cell(wx, wy, col, row) && c.map->occupied(col, row)) return true;
+    }
+  }
+  return false;
+}
+
 SweepResult sweep(const SentryConfig& c, const hal::LaserScan& scan, const Twist& cmd) noexcept {
   SweepResult out;
   const Footprint& f = c.footprint;
@@ -375,6 +414,12 @@ SentryVerdict Sentry::check(const hal::SensorSnapshot& s, const Pose& pose, cons
   if (sw.collision) reflexes |= kReflexCollision;
   if (!laser_stale && !sw.collision && sw.contact_m <= sw.stop_dist_m && !inhibited_now) {
     reflexes |= kReflexObstacle;
+  }
+  // What the laser cannot see: the rear half swinging into a wall or a door
+  // frame the map knows (a turn on the spot inside a doorway).
+  if (!inhibited_now && rear_swing_blocked(cfg_, pose, judged)) {
+    reflexes |= kReflexObstacle;
+    ++counters_.rear_swing_stops;
   }
 
   // ---- alerts on rising edges, clears on falling edges ----

@@ -574,6 +574,13 @@ class Mission {
     tc.nav.wheel_radius_m = chair.wheel_radius_m;
     tc.sentry.wheel_radius_m = chair.wheel_radius_m;
     tc.sentry.track_m = chair.track_m;
+    tc.sentry.map = &world_->model.grid;  // the rear swing of a turn is checked against the map
+    // The Sentry guards the chair that is there: its footprint is the
+    // simulated chair's (0.60 m ahead of the axle, 0.50 m behind), not the
+    // Footprint defaults (0.80 / 0.30, a rear-wheel-drive chair).
+    tc.sentry.footprint.front_m = chair.footprint_front_m;
+    tc.sentry.footprint.rear_m = chair.footprint_rear_m;
+    tc.sentry.footprint.half_width_m = chair.footprint_width_m / 2.0;
     tc.world_modeller.odometry.wheel_radius_m = chair.wheel_radius_m;
     tc.world_modeller.odometry.track_m = chair.track_m;
     const agents::world::DoorTable& doors = world_->model.doors;

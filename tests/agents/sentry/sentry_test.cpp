@@ -419,3 +419,55 @@ TEST(Sentry, OverrideCommand) {
 
 }  // namespace
 }  // namespace marca::agents::sentry
+
+namespace marca::agents::sentry {
+namespace {
+
+// A 4 m x 4 m map, 0.05 m cells, free but for a wall along y = 1.0 (the row
+// from 1.0 to 1.05 m), for the rear-swing check.
+struct WallMap {
+  std::vector<std::int8_t> cells;
+  world::GridView grid;
+  WallMap() : cells(80 * 80, 0) {
+    for (std::uint32_t col = 0; col < 80; ++col) cells[20 * 80 + col] = 100;
+    grid.width = 80;
+    grid.height = 80;
+    grid.resolution_m = 0.05;
+    grid.cells = cells.data();
+  }
+};
+
+// A turn on the spot swings the rear half of the footprint, which the front
+// laser cannot see, into a wall the map knows: the reflex stops it. Going
+// straight, turning away, or no map: no stop.
+TEST(SentryGeometry, RearSwingIntoAMappedWallIsStopped) {
+  WallMap m;
+  SentryConfig c;
+  c.footprint.front_m = 0.60;
+  c.footprint.rear_m = 0.50;
+  c.map = &m.grid;
+  // Chair facing +x, axle 0.45 m above the wall's face at y = 1.05 (half width 0.35:
+  // 0.10 m between its right side and the wall).
+  const Pose p{2.0, 1.50, 0.0};
+  // Turning left (CCW) on the spot swings the rear to the right, down toward the wall.
+  EXPECT_TRUE(rear_swing_blocked(c, p, Twist{0.0, 0.8}));
+  // Turning right swings the rear up, away from it... and the front's right
+  // side is the laser's to judge, not this check.
+  EXPECT_FALSE(rear_swing_blocked(c, p, Twist{0.0, -0.8}));
+  EXPECT_FALSE(rear_swing_blocked(c, p, Twist{0.5, 0.0}));  // straight
+  const Pose far{2.0, 2.5, 0.0};
+  EXPECT_FALSE(rear_swing_blocked(c, far, Twist{0.0, 0.8}));  // room to turn
+  c.map = nullptr;
+  EXPECT_FALSE(rear_swing_blocked(c, p, Twist{0.0, 0.8}));
+  // Through the whole check: the command is stopped and counted.
+  c.map = &m.grid;
+  Sentry s(c);
+  const hal::SensorSnapshot snap = healthy_snapshot(empty_scan());
+  const SentryVerdict v = s.check(snap, p, Twist{0.0, 0.8}, 1'000'000'000);
+  EXPECT_TRUE(v.stop);
+  EXPECT_NE(v.reflexes & kReflexObstacle, 0U);
+  EXPECT_EQ(s.counters().rear_swing_stops, 1U);
+}
+
+}  // namespace
+}  // namespace marca::agents::sentry

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "marca/agents/world/world.hpp"
 #include "marca/hal/sensor_snapshot.hpp"
 
 namespace marca::agents::sentry {
@@ -54,6 +55,11 @@ struct SentryConfig {
   double door_cap_mps{0.30};
   std::array<Segment, kMaxDoors> doors{};
   std::size_t door_count{0};
+  // The static map at the localised pose, for what the laser cannot see: a
+  // turn swings the chair's rear half (behind the laser's field of view)
+  // through cells the map knows are walls or door frames. Null: not checked.
+  const world::GridView* map{nullptr};
+  double rear_swing_horizon_s{0.4};  // the turn checked ahead: reaction plus braking, with margin
   // Inhibition.
   double inhibit_cap_mps{0.15};
   double inhibit_max_s{10.0};
@@ -163,11 +169,16 @@ struct SentryCounters {
   std::uint32_t person_alerts{0};    // stop/horn button presses (HE factor)
   std::uint32_t capped_cycles{0};
   std::uint32_t inhibited_cycles{0};
+  std::uint32_t rear_swing_stops{0};  // cycles a turn was stopped for the rear swinging into the map
 };
 
 // Geometry, free functions so the tests (and the docs) can check them alone.
 [[nodiscard]] double stopping_distance_m(const SentryConfig& c, double speed_mps) noexcept;
 // Nearest contact along the swept corridor of (v, omega) among the scan's returns.
+// A turn of `cmd` from `pose` would sweep the rear half of the footprint
+// (x <= 0 of the axle, which the front laser cannot see) into an occupied
+// map cell within `rear_swing_horizon_s`. False without a map or when going straight.
+[[nodiscard]] bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cmd) noexcept;
 [[nodiscard]] SweepResult sweep(const SentryConfig& c, const hal::LaserScan& scan,
                                 const Twist& cmd) noexcept;
 // Voluntary cap from the nearest contact distance in the direction of travel.
