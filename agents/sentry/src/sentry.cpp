@@ -89,6 +89,8 @@ bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cm
   const double icr_y = cmd.v_mps / omega;
   constexpr int kSteps = 6;
   const double turn = omega * c.rear_swing_horizon_s;
+  const double ct = std::cos(pose.theta_rad);
+  const double st = std::sin(pose.theta_rad);
   for (int k = 1; k <= kSteps; ++k) {
     const double a = turn * static_cast<double>(k) / kSteps;
     const double ca = std::cos(a);
@@ -100,8 +102,6 @@ bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cm
       const double qx = ca * px - sa * py;
       const double qy = sa * px + ca * py + icr_y;
       // World frame.
-      const double ct = std::cos(pose.theta_rad);
-      const double st = std::sin(pose.theta_rad);
       const double wx = pose.x_m + ct * qx - st * qy;
       const double wy = pose.y_m + st * qx + ct * qy;
       std::uint32_t col = 0;

@@ -7,11 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <type_traits>
 #include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
+#include "marca/agents/learning/nav.hpp"
 #include "marca/experiment/experiment.hpp"
 #include "marca/experiment/stats.hpp"
 
@@ -22,17 +23,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The inverse of nav_state_index: (((O*2 + LM)*2 + CO)*3 + RE)*3 + HE.
+// The inverse of nav_state_index: the learners' own state space decodes.
 NavState decode_state(std::size_t k) {
+  const agents::cas::SelectorState st = agents::learning::kNavStateSpace.decode(k);
   NavState n{};
-  n[4] = static_cast<std::uint8_t>(k % 3);
-  k /= 3;
-  n[3] = static_cast<std::uint8_t>(k % 3);
-  k /= 3;
-  n[2] = static_cast<std::uint8_t>(k % 2);
-  k /= 2;
-  n[1] = static_cast<std::uint8_t>(k % 2);
-  n[0] = static_cast<std::uint8_t>(k / 2);
+  for (std::size_t f = 0; f < n.size(); ++f) n[f] = st.features[f];
   return n;
 }
 

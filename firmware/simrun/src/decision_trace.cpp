@@ -24,6 +24,7 @@ cas::UnitChoice DecisionTrace::select(const cas::SelectorState& state, cas::Acti
   for (std::size_t k = 0; k < r.count; ++k) r.factors[k] = state.features[k];
   r.unit = c.unit;
   r.reason = c.reason;
+  if (c.unit < last_row_.size()) last_row_[c.unit] = rows_.size();
   rows_.push_back(r);  // within the reserved capacity: no allocation
   return c;
 }
@@ -32,17 +33,10 @@ void DecisionTrace::reward(const cas::SelectorState& state, std::uint8_t unit, d
                            const cas::SelectorState& next) noexcept {
   inner_.reward(state, unit, r, next);
   // The reward closes the period of the newest decision for that unit.
-  for (std::size_t i = rows_.size(); i > 0; --i) {
-    DecisionRow& row = rows_[i - 1];
-    if (row.unit != unit) continue;
-    if (!row.rewarded) {
-      row.reward = r;
-      row.rewarded = true;
-    } else {
-      row.reward += r;
-    }
-    return;
-  }
+  if (unit >= last_row_.size() || last_row_[unit] == kNoRow) return;
+  DecisionRow& row = rows_[last_row_[unit]];
+  row.reward = row.rewarded ? row.reward + r : r;
+  row.rewarded = true;
 }
 
 std::string DecisionTrace::csv(const std::array<std::string, cas::kSkillUnits>& names) const {

@@ -466,14 +466,8 @@ class Mission {
     TapPort port(*sim_->controller_node, clock, capture_.active() ? &capture_ : nullptr);
     hal::canhal::CanHal hal(port, clock);
     controller::Controller ctl(hal, clock, controller_config(sim_->world));
-    std::string err;
-    if (!make_team(err)) {
-      res.exit_code = 2;
-      res.error = err;
-      return;
-    }
+    if (!attach_team(ctl, res)) return;
     team::Team& tm = *team_;
-    ctl.set_planner(&tm);
     const hal::LifecycleResult started = ctl.start();
     if (!started.ok) {
       res.exit_code = 1;
@@ -566,6 +560,19 @@ class Mission {
 
   // ---- the agents
 
+  // Builds the team and puts it in the controller's agents slot; false with
+  // exit code 2 and the reason in `res`.
+  bool attach_team(controller::Controller& ctl, MissionResult& res) {
+    std::string err;
+    if (!make_team(err)) {
+      res.exit_code = 2;
+      res.error = err;
+      return false;
+    }
+    ctl.set_planner(team_.get());
+    return true;
+  }
+
   bool make_team(std::string& err) {
     world_ = team::world_from_sim(in_.map, in_.places, err);
     if (world_ == nullptr) return false;
@@ -602,9 +609,9 @@ class Mission {
       return false;
     }
     // Every Navigational decision goes through the trace (decisions.csv): the
-    // caller's selector, or the paper's intuitive rule the agent uses by default.
+    // caller's selector, or the agent's own (the paper's intuitive rule).
     agents::cas::SmartSelector& inner =
-        o_.nav_selector != nullptr ? *o_.nav_selector : static_cast<agents::cas::SmartSelector&>(rule_);
+        o_.nav_selector != nullptr ? *o_.nav_selector : team_->navigational().selector();
     const std::size_t rows = static_cast<std::size_t>(in_.scenario.duration_s * 4.0) + 256U;
     trace_ = std::make_unique<DecisionTrace>(inner, rows);
     team_->navigational().set_selector(*trace_);
@@ -1005,7 +1012,6 @@ class Mission {
   std::unique_ptr<SimSide> sim_;
   std::unique_ptr<team::WorldFiles> world_;
   std::unique_ptr<team::Team> team_;
-  agents::cas::RuleSelector rule_{agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule}};
   std::unique_ptr<DecisionTrace> trace_;
   std::uint32_t plans_recorded_{0};
   bool guide_given_{false};
@@ -1043,14 +1049,8 @@ void Mission::run_realtime(MissionResult& res) {
   BridgePort bridge;
   hal::canhal::CanHal hal(bridge, clock);
   controller::Controller ctl(hal, clock, controller_config(sim_->world));
-  std::string err;
-  if (!make_team(err)) {
-    res.exit_code = 2;
-    res.error = err;
-    return;
-  }
+  if (!attach_team(ctl, res)) return;
   team::Team& tm = *team_;
-  ctl.set_planner(&tm);
   std::atomic<bool> stop_ctl{false};
   std::atomic<bool> stop_sim{false};
   std::atomic<int> ctl_state{0};  // 0 starting, 1 running, 2 start failed

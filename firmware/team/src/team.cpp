@@ -359,14 +359,10 @@ void Team::feed_path() noexcept {
   fed_step_ = step;
   const acl::TermView t = seq_.skb().terms().view(step);
   if (cas::action_kind(t) != cas::ActionKind::kGoTo) return;
-  const std::string_view place = t.child(1).text();  // (go-to <place>)
-  for (std::size_t k = 0; k < leg_count_; ++k) {
-    if (legs_[k].place.view() != place) continue;
-    if (nav_.set_planned_path(std::span<const nav::Point2>(legs_[k].points.data(), legs_[k].count),
-                              legs_[k].place_pose)) {
-      ++counters_.paths_set;
-    }
-    return;
+  const Leg* leg = leg_for(t.child(1).text());  // (go-to <place>)
+  if (leg != nullptr &&
+      nav_.set_planned_path(std::span<const nav::Point2>(leg->points.data(), leg->count), leg->place_pose)) {
+    ++counters_.paths_set;
   }
 }
 

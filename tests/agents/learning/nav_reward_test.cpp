@@ -19,6 +19,21 @@ NavRewardInputs base() {
   return in;
 }
 
+// The reward of the same period for HUMAN, DELIBERATIVE and REACTIVE.
+struct ByAction {
+  double human, deliberative, reactive;
+};
+ByAction by_action(NavRewardInputs in) {
+  ByAction b{};
+  in.action = NavAction::kHuman;
+  b.human = nav_reward(in);
+  in.action = NavAction::kDeliberative;
+  b.deliberative = nav_reward(in);
+  in.action = NavAction::kReactive;
+  b.reactive = nav_reward(in);
+  return b;
+}
+
 TEST(NavReward, HumanCostsMostReactiveLeast) {
   // Over a grid of the other inputs, the order holds at equal energy levels
   // (the scarcity weights can reorder HUMAN and DELIBERATIVE only when the
@@ -32,14 +47,9 @@ TEST(NavReward, HumanCostsMostReactiveLeast) {
           in.human_energy = he;
           in.progress_m = progress;
           in.min_clearance_m = clearance;
-          in.action = NavAction::kHuman;
-          const double h = nav_reward(in);
-          in.action = NavAction::kDeliberative;
-          const double d = nav_reward(in);
-          in.action = NavAction::kReactive;
-          const double r = nav_reward(in);
-          EXPECT_LT(h, d);
-          EXPECT_LT(d, r);
+          const ByAction b = by_action(in);
+          EXPECT_LT(b.human, b.deliberative);
+          EXPECT_LT(b.deliberative, b.reactive);
         }
       }
     }
@@ -52,21 +62,14 @@ TEST(NavReward, LowBatteryRestedPersonPrefersHelp) {
   NavRewardInputs in = base();
   in.robot_energy = 0;
   in.human_energy = 2;
-  in.action = NavAction::kHuman;
-  const double h = nav_reward(in);
-  in.action = NavAction::kDeliberative;
-  const double d = nav_reward(in);
-  in.action = NavAction::kReactive;
-  const double r = nav_reward(in);
-  EXPECT_GT(h, d);  // the robot's planning on a flat battery costs more than the person's help
-  EXPECT_GT(r, h);  // and the reactive unit needs neither
+  const ByAction b = by_action(in);
+  EXPECT_GT(b.human, b.deliberative);  // the robot's planning on a flat battery costs more than the person's help
+  EXPECT_GT(b.reactive, b.human);      // and the reactive unit needs neither
   // A full battery and a tired person: the person's help costs most.
   in.robot_energy = 2;
   in.human_energy = 0;
-  in.action = NavAction::kHuman;
-  const double h2 = nav_reward(in);
-  in.action = NavAction::kDeliberative;
-  EXPECT_LT(h2, nav_reward(in));
+  const ByAction full = by_action(in);
+  EXPECT_LT(full.human, full.deliberative);
   EXPECT_DOUBLE_EQ(nav_effort_per_s(NavAction::kDeliberative, 0, 2), kEffortDeliberativePerS * (1.0 + 2.0 * kRobotScarcityPerLevel));
   EXPECT_DOUBLE_EQ(nav_effort_per_s(NavAction::kHuman, 0, 7), kEffortHumanPerS * (1.0 + 2.0 * kHumanScarcityPerLevel));
 }

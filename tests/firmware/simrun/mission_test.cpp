@@ -130,12 +130,20 @@ TEST(SimRunner, AbortCancelsTheChainAndNothingRemains) {
             std::string::npos);
 }
 
+// Runs the mission; the run must succeed; its summary.json.
+nlohmann::json run_and_summarise(const MissionOptions& o) {
+  const MissionResult r = run_mission(o);
+  EXPECT_EQ(r.exit_code, 0) << r.error;
+  return summary(o.out_dir);
+}
+
+std::string shipped(const std::string& name) {
+  return std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml";
+}
+
 // The shipped scenarios of the agents issue, as a person would run them.
 nlohmann::json run_shipped(const std::string& name) {
-  const std::string dir = out_dir("shipped_" + name);
-  const MissionResult r = run_mission(options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml", dir));
-  EXPECT_EQ(r.exit_code, 0) << r.error;
-  return summary(dir);
+  return run_and_summarise(options(shipped(name), out_dir("shipped_" + name)));
 }
 
 TEST(SimRunnerScenario, LocalMinimumTrapIsPlannedAroundAndReached) {
@@ -147,17 +155,14 @@ TEST(SimRunnerScenario, LocalMinimumTrapIsPlannedAroundAndReached) {
 // Rooms whose route first leads away from them: the lab's door is east, the
 // seminar room and Juan's office are west. The corridor is passed, not
 // visited (the Planner ends that leg abreast of the next door, where the
-// chair turns once; the corridor's pose is 2 m the wrong way, where a chair
-// 1.1 m long cannot turn back in a 2 m corridor), and leaving the lab counts
-// as progress along the route, not as a local minimum.
+// chair turns once, instead of at the corridor's pose 2 m the wrong way), and
+// leaving the lab counts as progress along the route, not as a local minimum.
 TEST(SimRunnerScenario, RoomsBehindTheStartAreReachedThroughTheCorridor) {
   for (const char* goal : {"seminar room", "Juan's office"}) {
     const std::string dir = out_dir(std::string("behind_") + (goal[0] == 's' ? "seminar" : "juan"));
-    MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir);
+    MissionOptions o = options(shipped("default"), dir);
     o.goal = goal;  // replaces the scenario's commands with "go to <goal>"
-    const MissionResult r = run_mission(o);
-    ASSERT_EQ(r.exit_code, 0) << r.error;
-    const nlohmann::json s = summary(dir);
+    const nlohmann::json s = run_and_summarise(o);
     EXPECT_TRUE(s["arrived"].get<bool>()) << goal << ": " << s.dump(2);
     EXPECT_EQ(s["collisions"], 0) << goal;
     // Every decision is in decisions.csv, with the state it was taken in.
@@ -195,12 +200,10 @@ class AlwaysUnit final : public marca::agents::cas::SmartSelector {
 TEST(SimRunnerScenario, ThePersonGuidesTheChairWhenTheHumanUnitIsChosen) {
   const std::string dir = out_dir("human_only");
   AlwaysUnit human("human");
-  MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir);
+  MissionOptions o = options(shipped("default"), dir);
   o.goal = "meeting room";
   o.nav_selector = &human;
-  const MissionResult r = run_mission(o);
-  ASSERT_EQ(r.exit_code, 0) << r.error;
-  const nlohmann::json s = summary(dir);
+  const nlohmann::json s = run_and_summarise(o);
   EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
   EXPECT_EQ(s["collisions"], 0);
   EXPECT_GE(s["human_interventions"].get<int>(), 1);
@@ -214,12 +217,10 @@ TEST(SimRunnerScenario, NoUnitAloneEverHitsAnything) {
     for (const char* scenario : {"critical_door", "person_crossing"}) {
       const std::string dir = out_dir(std::string("only_") + unit + "_" + scenario);
       AlwaysUnit only(unit);
-      MissionOptions o = options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + scenario + ".yaml", dir);
+      MissionOptions o = options(shipped(scenario), dir);
       o.nav_selector = &only;
       o.duration_s = 90.0;
-      const MissionResult r = run_mission(o);
-      ASSERT_EQ(r.exit_code, 0) << r.error;
-      const nlohmann::json s = summary(dir);
+      const nlohmann::json s = run_and_summarise(o);
       EXPECT_EQ(s["collisions"], 0) << unit << " in " << scenario << ": " << s["collision_events"].dump();
     }
   }

@@ -6,6 +6,7 @@
 // (no allocation in the loop).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -49,6 +50,9 @@ class DecisionTrace final : public agents::cas::SmartSelector {
   std::size_t capacity_;
   std::uint64_t dropped_{0};
   double t_s_{0.0};
+  // The newest row of each unit: the one its next reward() closes.
+  static constexpr std::size_t kNoRow = static_cast<std::size_t>(-1);
+  std::array<std::size_t, agents::cas::kSkillUnits> last_row_{kNoRow, kNoRow, kNoRow, kNoRow};
 };
 
 }  // namespace marca::simrun

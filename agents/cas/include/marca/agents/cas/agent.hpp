@@ -58,6 +58,8 @@ class CasAgent : public BridgeClient {
   // ---- set-up (before the loop starts; each returns false when full/invalid) ----
   [[nodiscard]] bool add_skill_unit(SkillUnit& unit) noexcept;
   void set_selector(SmartSelector& selector) noexcept { selector_ = &selector; }
+  // The selector in use (the agent's own rule until set_selector()).
+  [[nodiscard]] SmartSelector& selector() const noexcept { return *selector_; }
   void configure(const BridgeConfig& cfg) noexcept { bridge_.configure(cfg); }
   // While a unit runs, ask the selector again every `period_ms` (0: never):
   // the paper's Smart Selector picks the best unit "at each instant". The
