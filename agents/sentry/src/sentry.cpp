@@ -112,6 +112,143 @@ bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cm
   return false;
 }
 
+bool in_laser_view(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose, double x_m,
+                   double y_m) noexcept {
+  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
+  if (n == 0 || !(scan.angle_increment_rad > 0.0f)) return false;
+  // Into the laser's frame (on the centre line, laser_x_m ahead of the axle).
+  const double dx = x_m - pose.x_m;
+  const double dy = y_m - pose.y_m;
+  const double ct = std::cos(pose.theta_rad);
+  const double st = std::sin(pose.theta_rad);
+  const double lx = ct * dx + st * dy - c.footprint.laser_x_m;
+  const double ly = -st * dx + ct * dy;
+  const double range = std::hypot(lx, ly);
+  if (!(range < static_cast<double>(scan.range_max_m))) return false;
+  const double k = (std::atan2(ly, lx) - static_cast<double>(scan.angle_min_rad)) /
+                   static_cast<double>(scan.angle_increment_rad);
+  if (!(k >= -0.5) || !(k <= static_cast<double>(n) - 0.5)) return false;
+  const auto beam = std::min(n - 1U, static_cast<std::size_t>(std::lround(std::max(0.0, k))));
+  const float r = scan.ranges_m[beam];
+  // A return well short of the point hides it: the beam did not reach it.
+  if (std::isfinite(r) && static_cast<double>(r) >= c.min_range_m && r < scan.range_max_m &&
+      static_cast<double>(r) < range - 0.10) {
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// The point (x, y) of the chair frame is inside the footprint grown by `m`.
+bool inside_footprint(const Footprint& f, double m, double x, double y) noexcept {
+  return x >= -(f.rear_m + m) && x <= f.front_m + m && std::fabs(y) <= f.half_width_m + m;
+}
+
+// World point into the chair frame at `pose`.
+void to_chair(const Pose& pose, double wx, double wy, double& x, double& y) noexcept {
+  const double dx = wx - pose.x_m;
+  const double dy = wy - pose.y_m;
+  const double ct = std::cos(pose.theta_rad);
+  const double st = std::sin(pose.theta_rad);
+  x = ct * dx + st * dy;
+  y = -st * dx + ct * dy;
+}
+
+}  // namespace
+
+void ObstacleMemory::update(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose,
+                            std::int64_t now_ns) noexcept {
+  if (!c.remember_returns) {
+    clear();
+    return;
+  }
+  const auto max_age_ns = static_cast<std::int64_t>(c.memory_s * 1e9);
+  // 1. What is remembered leaves when it is back in view (the scan governs
+  //    it again), too far, too old, or inside the footprint.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < count_; ++i) {
+    const RememberedReturn& p = points_[i];
+    double x = 0.0;
+    double y = 0.0;
+    to_chair(pose, p.x_m, p.y_m, x, y);
+    const bool gone = now_ns - p.seen_ns > max_age_ns || std::hypot(x, y) > c.memory_radius_m ||
+                      inside_footprint(c.footprint, 0.0, x, y) ||
+                      in_laser_view(c, scan, pose, p.x_m, p.y_m);
+    if (!gone) points_[kept++] = p;
+  }
+  count_ = kept;
+  // 2. The previous scan's edge returns that have left the view join it
+  //    (when full, the oldest go: the array is kept oldest first).
+  for (std::size_t i = 0; i < edge_count_; ++i) {
+    const RememberedReturn& p = edge_[i];
+    double x = 0.0;
+    double y = 0.0;
+    to_chair(pose, p.x_m, p.y_m, x, y);
+    if (std::hypot(x, y) > c.memory_radius_m || inside_footprint(c.footprint, 0.0, x, y) ||
+        in_laser_view(c, scan, pose, p.x_m, p.y_m)) {
+      continue;
+    }
+    if (count_ == kMemoryPoints) {
+      for (std::size_t k = 1; k < kMemoryPoints; ++k) points_[k - 1] = points_[k];
+      --count_;
+      ++overwritten_;
+    }
+    points_[count_++] = p;
+  }
+  // 3. This scan's returns near the edges of the view, for the next update.
+  edge_count_ = 0;
+  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
+  const double ct = std::cos(pose.theta_rad);
+  const double st = std::sin(pose.theta_rad);
+  for (std::size_t b = 0; b < n && edge_count_ < kMemoryPoints; ++b) {
+    const float r = scan.ranges_m[b];
+    if (!usable_range(c, scan, r)) continue;
+    const double a = static_cast<double>(scan.angle_min_rad) +
+                     static_cast<double>(scan.angle_increment_rad) * static_cast<double>(b);
+    if (std::fabs(a) < c.memory_edge_rad) continue;
+    const double x = c.footprint.laser_x_m + static_cast<double>(r) * std::cos(a);
+    const double y = static_cast<double>(r) * std::sin(a);
+    if (std::hypot(x, y) > c.memory_radius_m) continue;
+    edge_[edge_count_++] = RememberedReturn{pose.x_m + ct * x - st * y, pose.y_m + st * x + ct * y, now_ns};
+  }
+}
+
+bool memory_swing_blocked(const SentryConfig& c, const ObstacleMemory& m, const Pose& pose,
+                          const Twist& cmd) noexcept {
+  if (m.size() == 0) return false;
+  const bool straight = std::fabs(cmd.omega_rad_s) < kStraightOmega;
+  if (straight && cmd.v_mps >= -kStillSpeed) return false;  // ahead is the laser's
+  constexpr int kSteps = 6;
+  const double horizon = c.rear_swing_horizon_s;
+  const double icr_y = straight ? 0.0 : cmd.v_mps / cmd.omega_rad_s;
+  const double margin = c.contact_margin_m;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    double px = 0.0;
+    double py = 0.0;
+    to_chair(pose, m.at(i).x_m, m.at(i).y_m, px, py);
+    for (int k = 1; k <= kSteps; ++k) {
+      const double t = horizon * static_cast<double>(k) / kSteps;
+      // The point in the chair's frame after it moved for t: the inverse motion.
+      double qx = 0.0;
+      double qy = 0.0;
+      if (straight) {
+        qx = px - cmd.v_mps * t;
+        qy = py;
+      } else {
+        const double a = -cmd.omega_rad_s * t;
+        const double ca = std::cos(a);
+        const double sa = std::sin(a);
+        const double ry = py - icr_y;
+        qx = ca * px - sa * ry;
+        qy = sa * px + ca * ry + icr_y;
+      }
+      if (inside_footprint(c.footprint, margin, qx, qy)) return true;
+    }
+  }
+  return false;
+}
+
 SweepResult sweep(const SentryConfig& c, const hal::LaserScan& scan, const Twist& cmd) noexcept {
   SweepResult out;
   const Footprint& f = c.footprint;
@@ -246,10 +383,10 @@ void InhibitLog::record(const InhibitLogEntry& e) noexcept {
   ++count_;
 }
 
-void Sentry::update_laser_health(const hal::SensorSnapshot& s, double measured_v_mps,
+bool Sentry::update_laser_health(const hal::SensorSnapshot& s, double measured_v_mps,
                                  std::int64_t now_ns) noexcept {
   const hal::LaserScan& scan = s.laser;
-  if (scan.stamp_ns == 0) return;  // no scan yet: stays stale
+  if (scan.stamp_ns == 0) return false;  // no scan yet: stays stale
   if (!have_scan_ || scan.seq != last_seq_) {
     // FNV-1a over the ranges' bits: a frozen device repeats them exactly.
     std::uint32_t h = 2166136261u;
@@ -271,7 +408,9 @@ void Sentry::update_laser_health(const hal::SensorSnapshot& s, double measured_v
     last_seq_ = scan.seq;
     last_new_scan_ns_ = now_ns;
     have_scan_ = true;
+    return true;
   }
+  return false;
 }
 
 void Sentry::push_alert(Reflex r, bool cleared) noexcept {
@@ -325,7 +464,7 @@ SentryVerdict Sentry::check(const hal::SensorSnapshot& s, const Pose& pose, cons
       r * (static_cast<double>(s.wheels[0].velocity_rad_s) + static_cast<double>(s.wheels[1].velocity_rad_s)) / 2.0;
 
   // ---- health: laser, drives, battery, person ----
-  update_laser_health(s, measured_v, now_ns);
+  if (update_laser_health(s, measured_v, now_ns)) memory_.update(cfg_, s.laser, pose, now_ns);
   const bool laser_stale = !s.alive[static_cast<std::size_t>(hal::Device::kLaser)] || !have_scan_ ||
                            now_ns - last_new_scan_ns_ > cfg_.laser_stale_ns;
   std::uint32_t reflexes = 0;
@@ -421,6 +560,13 @@ SentryVerdict Sentry::check(const hal::SensorSnapshot& s, const Pose& pose, cons
     reflexes |= kReflexObstacle;
     ++counters_.rear_swing_stops;
   }
+  // What the laser saw beside the chair and no longer sees (a person who
+  // stopped there): a turn or a reverse must not sweep over it.
+  if (!inhibited_now && memory_swing_blocked(cfg_, memory_, pose, judged)) {
+    reflexes |= kReflexObstacle;
+    ++counters_.memory_stops;
+  }
+  counters_.memory_overwritten = memory_.overwritten();
 
   // ---- alerts on rising edges, clears on falling edges ----
   for (std::size_t k = 0; k < kReflexCount; ++k) {

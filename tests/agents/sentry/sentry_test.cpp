@@ -469,5 +469,94 @@ TEST(SentryGeometry, RearSwingIntoAMappedWallIsStopped) {
   EXPECT_EQ(s.counters().rear_swing_stops, 1U);
 }
 
+// A person the chair drove past and who stopped beside its rear: the laser
+// saw them, then lost them behind its field of view. The Sentry remembers
+// where, and a turn that would swing the rear into them is stopped; the turn
+// away is not; without the memory (and no map) nothing would stop it; driving
+// on forgets them.
+TEST(SentryMemory, APersonWhoLeftTheViewBesideTheRearBlocksTheTurnTowardThem) {
+  SentryConfig c;
+  c.footprint.front_m = 0.60;
+  c.footprint.rear_m = 0.50;
+  // The person, a 0.4 m square in the world frame, left of the final pose's rear.
+  constexpr double kX0 = -0.75, kY0 = 0.45, kX1 = -0.35, kY1 = 0.85;
+  const auto drive_past = [&](Sentry& s, double to_x, std::uint32_t& seq, std::int64_t& t) {
+    for (double x = -1.5; x <= to_x + 1e-9; x += 0.05) {
+      hal::LaserScan scan = empty_scan(++seq);
+      add_box(scan, kX0 - x, kY0, kX1 - x, kY1);  // the chair faces +x: a shift only
+      hal::SensorSnapshot snap = healthy_snapshot(scan);
+      t += 50 * kMs;
+      (void)s.check(snap, Pose{x, 0.0, 0.0}, Twist{0.3, 0.0}, t);
+    }
+  };
+  std::uint32_t seq = 0;
+  std::int64_t t = 1'000'000'000;
+  Sentry s(c);
+  drive_past(s, 0.0, seq, t);
+  ASSERT_GT(s.memory().size(), 0U) << "the person's returns left the view and were kept";
+  const Pose here{0.0, 0.0, 0.0};
+  EXPECT_TRUE(memory_swing_blocked(c, s.memory(), here, Twist{0.0, -0.8}))
+      << "turning right on the spot swings the rear-left corner into the person";
+  EXPECT_FALSE(memory_swing_blocked(c, s.memory(), here, Twist{0.0, 0.8})) << "turning left swings it away";
+  EXPECT_FALSE(memory_swing_blocked(c, s.memory(), here, Twist{0.4, 0.0})) << "ahead is the laser's to judge";
+  // Through the whole check, on the next scan (the person is still there).
+  hal::LaserScan scan = empty_scan(++seq);
+  add_box(scan, kX0, kY0, kX1, kY1);
+  t += 50 * kMs;
+  const SentryVerdict v = s.check(healthy_snapshot(scan), here, Twist{0.0, -0.8}, t);
+  EXPECT_TRUE(v.stop);
+  EXPECT_NE(v.reflexes & kReflexObstacle, 0U);
+  EXPECT_EQ(s.counters().memory_stops, 1U);
+
+  // The same drive without the memory: the turn would go ahead.
+  SentryConfig off = c;
+  off.remember_returns = false;
+  Sentry blind(off);
+  seq = 0;
+  drive_past(blind, 0.0, seq, t);
+  EXPECT_EQ(blind.memory().size(), 0U);
+  scan = empty_scan(++seq);
+  add_box(scan, kX0, kY0, kX1, kY1);
+  t += 50 * kMs;
+  EXPECT_FALSE(blind.check(healthy_snapshot(scan), here, Twist{0.0, -0.8}, t).stop);
+
+  // Driving on: the person falls farther than memory_radius_m behind and is forgotten.
+  Sentry on(c);
+  seq = 0;
+  drive_past(on, 1.5, seq, t);
+  EXPECT_EQ(on.memory().size(), 0U);
+  EXPECT_FALSE(memory_swing_blocked(c, on.memory(), Pose{1.5, 0.0, 0.0}, Twist{0.0, -0.8}));
+}
+
+// A remembered point that comes back into view is the scan's again, and one
+// the chair now covers is stale (nothing stands inside the chair).
+TEST(SentryMemory, WhatIsInViewAgainOrUnderTheChairIsForgotten) {
+  SentryConfig c;
+  c.footprint.front_m = 0.60;
+  c.footprint.rear_m = 0.50;
+  const hal::LaserScan scan = empty_scan();
+  // Behind the laser (blind) and in front of it (in view).
+  EXPECT_FALSE(in_laser_view(c, scan, Pose{}, -0.6, 0.6));
+  EXPECT_TRUE(in_laser_view(c, scan, Pose{}, 1.0, 0.2));
+  // Turned by pi, the same world point is ahead.
+  EXPECT_TRUE(in_laser_view(c, scan, Pose{0.0, 0.0, 3.14159}, -0.6, 0.2));
+  // Hidden behind a nearer return on its beam.
+  hal::LaserScan wall = empty_scan();
+  add_box(wall, 0.8, -1.0, 0.9, 1.0);
+  EXPECT_FALSE(in_laser_view(c, wall, Pose{}, 2.0, 0.0));
+
+  ObstacleMemory m;
+  hal::LaserScan person = empty_scan(1);
+  add_box(person, -0.35, 0.45, -0.05, 0.75);  // beside the laser's edge of view
+  m.update(c, person, Pose{}, 1);
+  EXPECT_EQ(m.size(), 0U) << "still in view: the scan has it";
+  // Turn right by 0.4 rad: the returns near the left edge leave the view.
+  m.update(c, empty_scan(2), Pose{0.0, 0.0, -0.4}, 2);
+  ASSERT_GT(m.size(), 0U);
+  // Turn back: in view again, forgotten.
+  m.update(c, empty_scan(3), Pose{0.0, 0.0, 0.0}, 3);
+  EXPECT_EQ(m.size(), 0U);
+}
+
 }  // namespace
 }  // namespace marca::agents::sentry

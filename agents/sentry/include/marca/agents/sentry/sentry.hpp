@@ -19,6 +19,8 @@ namespace marca::agents::sentry {
 inline constexpr std::size_t kMaxDoors = 16;
 inline constexpr std::size_t kAlertQueue = 8;
 inline constexpr std::size_t kInhibitLog = 16;
+// Returns the Sentry remembers after they left the laser's view (ObstacleMemory).
+inline constexpr std::size_t kMemoryPoints = 128;
 
 // Chair frame: x forward, y left, origin at the axle midpoint.
 struct Footprint {
@@ -60,6 +62,18 @@ struct SentryConfig {
   // through cells the map knows are walls or door frames. Null: not checked.
   const world::GridView* map{nullptr};
   double rear_swing_horizon_s{0.4};  // the turn checked ahead: reaction plus braking, with margin
+  // Short-term memory of what the laser saw beside the chair and can no
+  // longer see (a person who stopped beside it, now behind the field of
+  // view): returns within memory_radius_m of the axle, near the edges of the
+  // field of view (|bearing| >= memory_edge_rad from the laser), are kept in
+  // the pose's frame when they leave the view, until they are in view again,
+  // farther than memory_radius_m, older than memory_s, or inside the
+  // footprint (stale: nothing stands inside the chair). A turn or a reverse
+  // that would sweep the footprint over one is stopped (reflex).
+  bool remember_returns{true};
+  double memory_radius_m{1.0};
+  double memory_edge_rad{1.40};
+  double memory_s{30.0};
   // Inhibition.
   double inhibit_cap_mps{0.15};
   double inhibit_max_s{10.0};
@@ -170,7 +184,50 @@ struct SentryCounters {
   std::uint32_t capped_cycles{0};
   std::uint32_t inhibited_cycles{0};
   std::uint32_t rear_swing_stops{0};  // cycles a turn was stopped for the rear swinging into the map
+  std::uint32_t memory_stops{0};      // cycles a motion was stopped for a remembered return
+  std::uint32_t memory_overwritten{0};  // remembered returns dropped for room (the oldest go)
 };
+
+// A laser return the Sentry remembers, in the frame of the pose it is given.
+struct RememberedReturn {
+  double x_m{0.0};
+  double y_m{0.0};
+  std::int64_t seen_ns{0};
+};
+
+// What left the laser's view beside the chair (SentryConfig::remember_returns).
+// Fixed capacity; update() runs once per new scan, bounded by the beams and
+// kMemoryPoints.
+class ObstacleMemory {
+ public:
+  // A new scan taken at `pose`. Returns kept from the previous scan that are
+  // now out of view join the memory; remembered ones that are back in view,
+  // too far, too old or inside the footprint leave it.
+  void update(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose,
+              std::int64_t now_ns) noexcept;
+  void clear() noexcept { count_ = 0; edge_count_ = 0; }
+  [[nodiscard]] std::size_t size() const noexcept { return count_; }
+  [[nodiscard]] const RememberedReturn& at(std::size_t i) const noexcept { return points_[i]; }
+  [[nodiscard]] std::uint32_t overwritten() const noexcept { return overwritten_; }
+
+ private:
+  std::array<RememberedReturn, kMemoryPoints> points_{};
+  std::size_t count_{0};
+  // The previous scan's returns near the edges of the view, in the pose's frame.
+  std::array<RememberedReturn, kMemoryPoints> edge_{};
+  std::size_t edge_count_{0};
+  std::uint32_t overwritten_{0};
+};
+
+// Whether a world point (the pose's frame) is in the laser's view from `pose`:
+// inside its field of view and range, and not behind the return of its beam.
+[[nodiscard]] bool in_laser_view(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose,
+                                 double x_m, double y_m) noexcept;
+// A motion of `cmd` from `pose` that is not straight ahead (a turn, or a
+// reverse) would sweep the footprint over a remembered return within
+// rear_swing_horizon_s.
+[[nodiscard]] bool memory_swing_blocked(const SentryConfig& c, const ObstacleMemory& m,
+                                        const Pose& pose, const Twist& cmd) noexcept;
 
 // Geometry, free functions so the tests (and the docs) can check them alone.
 [[nodiscard]] double stopping_distance_m(const SentryConfig& c, double speed_mps) noexcept;
@@ -216,10 +273,12 @@ class Sentry {
   [[nodiscard]] std::size_t pending_alerts() const noexcept { return alert_count_; }
 
   [[nodiscard]] const SentryCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const ObstacleMemory& memory() const noexcept { return memory_; }
   [[nodiscard]] std::uint32_t person_alerts() const noexcept { return counters_.person_alerts; }
 
  private:
-  void update_laser_health(const hal::SensorSnapshot& s, double measured_v_mps, std::int64_t now_ns) noexcept;
+  // True when the snapshot holds a new scan.
+  bool update_laser_health(const hal::SensorSnapshot& s, double measured_v_mps, std::int64_t now_ns) noexcept;
   void push_alert(Reflex r, bool cleared) noexcept;
   void end_inhibition(InhibitEvent why, std::string_view reason, std::int64_t now_ns) noexcept;
 
@@ -247,6 +306,7 @@ class Sentry {
   std::size_t alert_head_{0};
   std::size_t alert_count_{0};
   SentryCounters counters_{};
+  ObstacleMemory memory_{};
 };
 
 }  // namespace marca::agents::sentry
