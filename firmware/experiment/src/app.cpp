@@ -147,6 +147,7 @@ int run_experiment(ExperimentConfig cfg) {
     return 2;
   }
   SimEpisodeRunner runner(gen, cfg.max_episode_s);
+  if (!cfg.traces.empty()) runner.set_traces(cfg.traces, cfg.out_dir + "/trace");
   return run_experiment(std::move(cfg), runner, &make_policy);
 }
 

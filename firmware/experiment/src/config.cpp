@@ -166,7 +166,51 @@ std::optional<std::string> validate(const ExperimentConfig& c) {
   }
   if (c.first_seed > UINT64_MAX - c.seeds) return "--first-seed: the seeds would wrap around";
   if (c.out_dir.empty()) return "--out must not be empty";
+  for (const TraceSpec& t : c.traces) {
+    const std::string what = "--trace " + t.policy + ":" + std::to_string(t.seed) + ":" + std::to_string(t.episode + 1U);
+    bool listed = false;
+    for (const std::string& p : c.policies) listed = listed || p == t.policy;
+    if (!listed) return what + ": the policy is not in --policies";
+    if (t.seed < c.first_seed || t.seed - c.first_seed >= c.seeds) {
+      return what + ": seed " + std::to_string(t.seed) + " is not run (seeds " + std::to_string(c.first_seed) + ".." +
+             std::to_string(c.first_seed + c.seeds - 1U) + ")";
+    }
+    if (t.episode >= c.episodes + c.eval_episodes) {
+      return what + ": a run has " + std::to_string(c.episodes + c.eval_episodes) + " episodes";
+    }
+  }
   return std::nullopt;
+}
+
+bool parse_trace(std::string_view text, TraceSpec& out, std::string& error) {
+  const std::string t(text);
+  const std::size_t a = t.find(':');
+  const std::size_t b = a == std::string::npos ? std::string::npos : t.find(':', a + 1);
+  const auto fail = [&](const std::string& why) {
+    error = "--trace " + t + ": " + why + " (expected POLICY:SEED:EPISODE, e.g. q-learning:9:15)";
+    return false;
+  };
+  if (b == std::string::npos || t.find(':', b + 1) != std::string::npos) return fail("not three fields");
+  TraceSpec s;
+  s.policy = trim(std::string_view(t).substr(0, a));
+  if (!known_policy(s.policy)) return fail("unknown policy \"" + s.policy + "\"");
+  const auto number = [](std::string_view f, std::uint64_t& v) {
+    if (f.empty() || f.size() > 18) return false;
+    v = 0;
+    for (char ch : f) {
+      if (ch < '0' || ch > '9') return false;
+      v = v * 10U + static_cast<std::uint64_t>(ch - '0');
+    }
+    return true;
+  };
+  std::uint64_t ep = 0;
+  if (!number(std::string_view(t).substr(a + 1, b - a - 1), s.seed)) return fail("the seed is not a whole number");
+  if (!number(std::string_view(t).substr(b + 1), ep) || ep == 0) {
+    return fail("the episode is not a whole number from 1");
+  }
+  s.episode = static_cast<std::size_t>(ep - 1U);
+  out = s;
+  return true;
 }
 
 CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
@@ -189,6 +233,11 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
   sub.add_option("--max-episode-s", c.max_episode_s, "Simulated seconds an episode may last (default 150)");
   sub.add_option("--fig7-states", a.fig7_text,
                  "The two Fig 7 states, O,LM,CO,RE,HE/O,LM,CO,RE,HE (default 0,0,1,2,2/0,0,1,0,2)");
+  sub.add_option("--trace", a.trace_texts,
+                 "Also write the mission report (summary.json, trajectory.csv, decisions.csv, acl.log, "
+                 "trajectory.png) of episode POLICY:SEED:EPISODE to OUT/trace/ (repeatable; EPISODE counts "
+                 "from 1 as the progress lines do)")
+      ->expected(1, -1);
   sub.add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
   sub.add_flag("--quiet", c.quiet, "No progress on stderr");
   sub.add_flag("--require-pass", c.require_pass, "Exit 1 when a goal check fails");
@@ -218,6 +267,12 @@ std::optional<std::string> finish_cli(CliArgs& a) {
     }
   }
   if (!a.fig7_text.empty() && !parse_fig7_states(a.fig7_text, c.fig7_states, err)) return err;
+  c.traces.clear();
+  for (const std::string& t : a.trace_texts) {
+    TraceSpec ts;
+    if (!parse_trace(t, ts, err)) return err;
+    c.traces.push_back(ts);
+  }
   c.plot = !a.no_plot;
   if (!a.merge_dirs.empty()) {
     a.merge = true;

@@ -1,6 +1,7 @@
 // SimEpisodeRunner: one episode = one lockstep simulated mission (episode.hpp).
 #include "marca/experiment/episode.hpp"
 
+#include <cstdio>
 #include <mutex>
 
 #include "marca/simrun/mission.hpp"
@@ -36,6 +37,14 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   o.write_files = false;
   o.nav_selector = &selector;
   o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
+  for (const TraceSpec& t : traces_) {
+    if (t.policy != spec.policy || t.seed != spec.seed || t.episode != spec.episode) continue;
+    o.write_files = true;
+    o.plot = true;
+    o.out_dir = trace_dir_ + "/" + t.policy + "-seed" + std::to_string(t.seed) + "-ep" +
+                std::to_string(t.episode + 1U);
+    out.trace_dir = o.out_dir;
+  }
   simrun::MissionResult r;
   {
     const std::lock_guard<std::mutex> lock(g_ode_mutex);
@@ -69,6 +78,10 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
     }
   }
   out.stop_reason = s.stop_reason;
+  if (!out.trace_dir.empty()) {
+    std::fprintf(stderr, "[experiment] %.*s seed %llu episode %zu: report in %s/\n", static_cast<int>(spec.policy.size()),
+                 spec.policy.data(), static_cast<unsigned long long>(spec.seed), spec.episode + 1U, out.trace_dir.c_str());
+  }
   return out;
 }
 

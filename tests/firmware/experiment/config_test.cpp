@@ -98,6 +98,39 @@ TEST(ExperimentArgs, RangeAndNameErrors) {
   }
 }
 
+// --trace POLICY:SEED:EPISODE picks episodes whose mission report is written;
+// EPISODE counts from 1 on the command line, from 0 inside.
+TEST(ExperimentArgs, TraceNamesEpisodesAndRejectsWhatIsNotRun) {
+  CliArgs a;
+  ASSERT_EQ(parse({"--seeds", "5", "--first-seed", "3", "--episodes", "10", "--eval-episodes", "2", "--trace",
+                   "q-learning:4:12", "intuitive:7:1"},
+                  a),
+            "");
+  ASSERT_EQ(a.cfg.traces.size(), 2U);
+  EXPECT_EQ(a.cfg.traces[0], (TraceSpec{"q-learning", 4, 11}));
+  EXPECT_EQ(a.cfg.traces[1], (TraceSpec{"intuitive", 7, 0}));
+  struct Case {
+    std::vector<std::string> argv;
+    const char* message;
+  };
+  const std::vector<Case> cases{
+      {{"--trace", "q-learning:1"}, "not three fields"},
+      {{"--trace", "q-learning:1:2:3"}, "not three fields"},
+      {{"--trace", "magic:1:2"}, "unknown policy \"magic\""},
+      {{"--trace", "q-learning:x:2"}, "the seed is not a whole number"},
+      {{"--trace", "q-learning:1:0"}, "the episode is not a whole number from 1"},
+      {{"--trace", "q-learning:1:-2"}, "the episode is not a whole number from 1"},
+      {{"--trace", "sarsa:1:2"}, "the policy is not in --policies"},
+      {{"--seeds", "2", "--trace", "q-learning:3:2"}, "seed 3 is not run (seeds 1..2)"},
+      {{"--episodes", "5", "--eval-episodes", "1", "--trace", "q-learning:1:7"}, "a run has 6 episodes"},
+  };
+  for (const Case& c : cases) {
+    CliArgs b;
+    const std::string e = parse(c.argv, b);
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.argv.back() << " -> \"" << e << "\"";
+  }
+}
+
 TEST(ExperimentArgs, MergeSubcommandAndFlag) {
   {
     CliArgs a;

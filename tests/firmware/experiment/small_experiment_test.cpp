@@ -3,6 +3,12 @@
 // Label `experiment`; minutes, not seconds (docs/experiment.md has the time).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <string>
+
+#include "marca/agents/cas/selector.hpp"
+#include "marca/experiment/episode.hpp"
+
 #include "marca/experiment/app.hpp"
 #include "marca/experiment/experiment.hpp"
 
@@ -40,6 +46,38 @@ TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
   EXPECT_GT(learned, rule);
   EXPECT_EQ(r["q_learning"]["collisions"], 0);
   EXPECT_GT(r["q_learning"]["mean_decisions"].get<double>(), 0.0);
+}
+
+// --trace: the named episode's mission report is written (and only its),
+// and the outcome is the same as without the trace.
+TEST(SmallExperiment, ATracedEpisodeWritesItsMissionReport) {
+  const std::string d = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/";
+  VariantGenerator gen;
+  std::string err;
+  ASSERT_TRUE(gen.load({d + "default.yaml", d + "local_minimum.yaml"}, err)) << err;
+  const std::string dir = ::testing::TempDir() + "marca-trace-test";
+  std::filesystem::remove_all(dir);
+  SimEpisodeRunner plain(gen, 30.0);
+  SimEpisodeRunner traced(gen, 30.0);
+  traced.set_traces({TraceSpec{"intuitive", 3, 1}}, dir);
+  agents::cas::RuleSelector rule{agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule}};
+  const EpisodeSpec spec{"intuitive", 3, 1, false};
+  const EpisodeOutcome a = plain.run(spec, rule);
+  const EpisodeOutcome b = traced.run(spec, rule);
+  ASSERT_TRUE(a.ok) << a.error;
+  ASSERT_TRUE(b.ok) << b.error;
+  EXPECT_EQ(b.trace_dir, dir + "/intuitive-seed3-ep2");
+  for (const char* f : {"summary.json", "decisions.csv", "trajectory.csv", "acl.log"}) {
+    EXPECT_TRUE(std::filesystem::exists(b.trace_dir + "/" + f)) << f;
+  }
+  EXPECT_DOUBLE_EQ(a.reward, b.reward);
+  EXPECT_EQ(a.stop_reason, b.stop_reason);
+  // Another episode of the traced runner writes nothing.
+  const EpisodeOutcome c = traced.run(EpisodeSpec{"intuitive", 3, 0, false}, rule);
+  ASSERT_TRUE(c.ok) << c.error;
+  EXPECT_TRUE(c.trace_dir.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir + "/intuitive-seed3-ep1"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -48,6 +48,18 @@ using NavState = std::array<std::uint8_t, 5>;
 // high and low (human energy high in both). docs/experiment.md says why.
 inline constexpr std::array<NavState, 2> kDefaultFig7States{NavState{0, 0, 1, 2, 2}, NavState{0, 0, 1, 0, 2}};
 
+// One episode whose mission report the run also writes (--trace): the
+// policy, the seed and the episode (0-based here; 1-based on the command
+// line, as the progress lines count).
+struct TraceSpec {
+  std::string policy;
+  std::uint64_t seed{0};
+  std::size_t episode{0};
+  friend bool operator==(const TraceSpec&, const TraceSpec&) = default;
+};
+// "POLICY:SEED:EPISODE"; false with `error` naming what was wrong.
+[[nodiscard]] bool parse_trace(std::string_view text, TraceSpec& out, std::string& error);
+
 struct ExperimentConfig {
   std::size_t episodes{100};       // training episodes per seed and policy
   std::size_t seeds{30};
@@ -63,6 +75,7 @@ struct ExperimentConfig {
   bool plot{true};
   bool quiet{false};
   bool require_pass{false};        // exit 1 when a goal check fails
+  std::vector<TraceSpec> traces;   // episodes whose report goes to <out>/trace/
 };
 
 // Everything else that can be wrong with a config (ranges, duplicates).
@@ -75,6 +88,7 @@ struct CliArgs {
   std::string shard_text;
   std::string policies_text;
   std::string fig7_text;
+  std::vector<std::string> trace_texts;
   bool no_plot{false};
   // `marca experiment merge DIR... --out DIR` (or --merge DIR...).
   std::vector<std::string> merge_dirs;

@@ -12,7 +12,10 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
 #include "marca/agents/cas/selector.hpp"
+#include "marca/experiment/config.hpp"
 #include "marca/experiment/variant.hpp"
 
 namespace marca::experiment {
@@ -41,6 +44,7 @@ struct EpisodeOutcome {
   std::array<std::uint64_t, 3> unit_choices{};  // per kNavUnits
   std::string stop_reason;
   std::string variant;             // WorldVariant::describe()
+  std::string trace_dir;           // where its report went (--trace), else empty
 };
 
 class EpisodeRunner {
@@ -55,10 +59,17 @@ class SimEpisodeRunner final : public EpisodeRunner {
   SimEpisodeRunner(const VariantGenerator& generator, double max_episode_s) noexcept
       : gen_(generator), max_episode_s_(max_episode_s) {}
   [[nodiscard]] EpisodeOutcome run(const EpisodeSpec& spec, agents::cas::SmartSelector& selector) override;
+  // Episodes whose full mission report goes to `dir`/<policy>-seed<S>-ep<E>/.
+  void set_traces(std::vector<TraceSpec> traces, std::string dir) {
+    traces_ = std::move(traces);
+    trace_dir_ = std::move(dir);
+  }
 
  private:
   const VariantGenerator& gen_;
   double max_episode_s_;
+  std::vector<TraceSpec> traces_;
+  std::string trace_dir_;
 };
 
 }  // namespace marca::experiment
