@@ -324,6 +324,14 @@ void CasAgent::complete_intention(TermRef a) noexcept {
   skb_.terms().release(a);
 }
 
+void CasAgent::fail_active(std::string_view why) noexcept {
+  if (active_.action == kNoTerm) return;
+  if (active_.unit < kSkillUnits) {
+    selector_->reward(active_.state, active_.unit, skill_reward(false), selector_state());
+  }
+  fail_intention(active_.action, why);
+}
+
 void CasAgent::fail_intention(TermRef a, std::string_view why) noexcept {
   bridge_.set_failure_reason(a, why);
   if (skb_.holds(I(id()).done(a))) {

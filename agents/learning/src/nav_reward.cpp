@@ -44,6 +44,7 @@ NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
       std::isfinite(in.progress_m) ? std::clamp(in.progress_m, -cap_m, cap_m) : 0.0;
   t.progress = kRewardPerProgressM * progress;
   t.arrival = in.arrived ? kRewardArrival : 0.0;
+  t.failure = in.failed && !in.arrived ? -kPenaltyFailure : 0.0;
   double safety = 0.0;
   if (!std::isnan(in.min_clearance_m) && in.min_clearance_m < kNearMissM) {
     const double shortfall = std::clamp((kNearMissM - in.min_clearance_m) / kNearMissM, 0.0, 1.0);
@@ -75,7 +76,8 @@ void NavRewardAccumulator::add_cycle(double dt_s, double progress_m, double min_
 }
 
 NavRewardInputs NavRewardAccumulator::take(NavAction action, std::uint8_t robot_energy,
-                                           std::uint8_t human_energy, bool arrived) noexcept {
+                                           std::uint8_t human_energy, bool arrived,
+                                           bool failed) noexcept {
   NavRewardInputs in;
   in.action = action;
   in.robot_energy = robot_energy;
@@ -85,6 +87,7 @@ NavRewardInputs NavRewardAccumulator::take(NavAction action, std::uint8_t robot_
   in.min_clearance_m = min_clearance_m_;
   in.collision = collision_;
   in.arrived = arrived;
+  in.failed = failed;
   in.sentry_stop = sentry_stop_;
   const std::uint32_t bad = bad_cycles_;
   *this = NavRewardAccumulator{};

@@ -295,7 +295,7 @@ NavigationalAgent::NavigationalAgent(cas::MessagePort& port, acl::AgentId me, ac
   (void)believe_capable(world, "label", true);
 }
 
-double NavigationalAgent::take_reward(bool arrived) noexcept {
+double NavigationalAgent::take_reward(bool arrived, bool failed) noexcept {
   const cas::SkillUnit* u = active_unit();
   learning::NavAction a = learning::NavAction::kReactive;
   if (u == &human_) a = learning::NavAction::kHuman;
@@ -306,14 +306,15 @@ double NavigationalAgent::take_reward(bool arrived) noexcept {
   }
   const FactorValues& f = sh_.factors.values();
   const double r = learning::nav_reward(reward_.take(a, static_cast<std::uint8_t>(f.robot_energy),
-                                                     static_cast<std::uint8_t>(f.human_energy), arrived));
+                                                     static_cast<std::uint8_t>(f.human_energy), arrived, failed));
   total_reward_ += r;
   return r;
 }
 
-double NavigationalAgent::step_reward() noexcept { return take_reward(false); }
+double NavigationalAgent::step_reward() noexcept { return take_reward(false, false); }
 
-double NavigationalAgent::skill_reward(bool done) noexcept { return take_reward(done); }
+// The unit ended the step: done (arrived) or failed (gave it up).
+double NavigationalAgent::skill_reward(bool done) noexcept { return take_reward(done, !done); }
 
 bool StopUnit::start(const cas::SkillParams& /*p*/, std::int64_t /*now_ms*/) noexcept {
   running_ = true;
@@ -402,7 +403,7 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   if (sh_.fail_reason.data() != nullptr && active_action() != cas::kNoTerm) {
     const std::string_view why = sh_.fail_reason;
     sh_.fail_reason = {};
-    fail_intention(active_action(), why);  // cancels the unit; failure to the requester
+    fail_active(why);  // the unit's closing reward; cancels it; failure to the requester
     sh_.out = NavTwist{};
   }
   sh_.fail_reason = {};

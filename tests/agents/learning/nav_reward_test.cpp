@@ -106,6 +106,26 @@ TEST(NavReward, ProgressAndArrivalPay) {
   EXPECT_NEAR(nav_reward(in) - still, kRewardArrival, 1e-12);
 }
 
+// Giving a step up costs what completing it earns: a unit that fails at once
+// (and so ends the episode's running costs) must not look cheap. Arrival
+// wins over a failure flag in the same period.
+TEST(NavReward, GivingUpAStepCostsWhatCompletingItEarns) {
+  NavRewardInputs in = base();
+  const double plain = nav_reward(in);
+  in.failed = true;
+  EXPECT_NEAR(nav_reward(in), plain - kPenaltyFailure, 1e-12);
+  EXPECT_NEAR(nav_reward_terms(in).failure, -kPenaltyFailure, 1e-12);
+  EXPECT_DOUBLE_EQ(kPenaltyFailure, kRewardArrival);
+  in.arrived = true;
+  EXPECT_NEAR(nav_reward(in), plain + kRewardArrival, 1e-12);
+  // Through the accumulator, as the Navigational Agent's skill_reward(false) takes it.
+  NavRewardAccumulator acc;
+  acc.add_cycle(0.5, 0.25, 2.0, false, false);
+  const NavRewardInputs taken = acc.take(NavAction::kReactive, 1, 1, false, true);
+  EXPECT_TRUE(taken.failed);
+  EXPECT_LT(nav_reward(taken), -kPenaltyFailure / 2.0);
+}
+
 TEST(NavReward, CollisionIsStronglyNegative) {
   // Worse than any collision-free period at its best, by far.
   NavRewardInputs best = base();

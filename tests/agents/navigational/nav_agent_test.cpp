@@ -7,6 +7,7 @@
 
 #include "marca/acl/bus.hpp"
 #include "marca/acl/codec.hpp"
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/agents/navigational/nav_agent.hpp"
 #include "world.hpp"
 
@@ -181,6 +182,10 @@ TEST(NavAgent, BoxedInFailsWithTheReason) {
   const auto msgs = r.to_sequencer();
   EXPECT_TRUE(contains(msgs, "(failure")) << (msgs.empty() ? "" : msgs.back());
   EXPECT_TRUE(contains(msgs, "reactive: no free direction")) << (msgs.empty() ? "" : msgs.back());
+  // Giving the step up is paid for (fail_active): the Smart Selector must
+  // not learn that failing at once is cheap. Without it the few seconds of
+  // standing boxed in cost about -5.
+  EXPECT_LE(r.nav.total_reward(), -agents::learning::kPenaltyFailure);
 }
 
 TEST(NavAgent, PlannedPathIsFollowedAndDetoursAroundANewObstacle) {

@@ -86,6 +86,10 @@ class CasAgent : public BridgeClient {
   // The agent's own intention `a` is achieved / has failed.
   void complete_intention(TermRef a) noexcept;
   void fail_intention(TermRef a, std::string_view why) noexcept;
+  // The running unit gave its action up outside its step() (the agent saw it
+  // first): the Smart Selector gets the unit's closing reward, as for a
+  // kFailed step, then the intention fails with `why`.
+  void fail_active(std::string_view why) noexcept;
 
   // ---- inspection ----
   [[nodiscard]] AgentId id() const noexcept { return iai_.me(); }

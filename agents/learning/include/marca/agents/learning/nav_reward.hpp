@@ -22,6 +22,7 @@ struct NavRewardInputs {
   double min_clearance_m{1e9};             // nearest obstacle seen during the period (NaN: unknown)
   bool collision{false};                   // contact with an obstacle
   bool arrived{false};                     // the goal was reached in this period
+  bool failed{false};                      // the unit gave the step up in this period
   bool sentry_stop{false};                 // the Sentry's reflex stopped the chair in this period
 };
 
@@ -45,9 +46,13 @@ inline constexpr double kHumanScarcityPerLevel = 0.5;
 inline constexpr double kRobotScarcityPerLevel = 2.0;
 // Route progress, per metre (both signs); |progress| is capped at
 // kMaxProgressSpeedMps * dt_s (odometry glitches must not pay).
-inline constexpr double kRewardPerProgressM = 5.0;
+inline constexpr double kRewardPerProgressM = 20.0;
 inline constexpr double kMaxProgressSpeedMps = 2.0;
 inline constexpr double kRewardArrival = 50.0;
+// A unit that gives a step up ("reactive: no free direction", a person who
+// cannot go on) pays what a completed step earns: without it a unit that
+// fails at once ends the episode's costs early and looks cheap.
+inline constexpr double kPenaltyFailure = 50.0;
 // Safety: clearance below kNearMissM costs up to kNearMissPerS (linear in the
 // shortfall); a collision and a reflex stop are events of the period.
 inline constexpr double kNearMissM = 0.30;
@@ -63,9 +68,10 @@ struct NavRewardTerms {
   double effort{0.0};  // <= 0
   double progress{0.0};
   double arrival{0.0};
+  double failure{0.0};  // <= 0: the step given up
   double safety{0.0};  // <= 0: near miss, reflex stop, collision
   [[nodiscard]] double total() const noexcept {
-    return energy + time + effort + progress + arrival + safety;
+    return energy + time + effort + progress + arrival + failure + safety;
   }
 };
 
@@ -88,7 +94,8 @@ class NavRewardAccumulator {
   // The period's inputs for the unit that drove it and the energies now;
   // starts the next period.
   [[nodiscard]] NavRewardInputs take(NavAction action, std::uint8_t robot_energy,
-                                     std::uint8_t human_energy, bool arrived) noexcept;
+                                     std::uint8_t human_energy, bool arrived,
+                                     bool failed = false) noexcept;
   [[nodiscard]] double period_s() const noexcept { return dt_s_; }
   [[nodiscard]] std::uint32_t bad_cycles() const noexcept { return bad_cycles_; }
 

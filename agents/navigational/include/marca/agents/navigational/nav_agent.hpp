@@ -221,7 +221,7 @@ class NavigationalAgent final : public cas::CasAgent {
   DeliberativeUnit deliberative_{sh_};
   HumanUnit human_{sh_};
   StopUnit stop_{sh_};
-  [[nodiscard]] double take_reward(bool arrived) noexcept;
+  [[nodiscard]] double take_reward(bool arrived, bool failed) noexcept;
   learning::NavRewardAccumulator reward_{};
   double total_reward_{0.0};
   double last_goal_distance_m_{-1.0};
