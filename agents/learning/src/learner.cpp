@@ -14,6 +14,7 @@ constexpr std::string_view kExploit = "exploit";
 constexpr std::string_view kOnlyEligible = "only eligible";
 constexpr std::string_view kNoEligible = "no eligible unit";
 constexpr std::string_view kUnlearnt = "not learnt: first eligible";
+constexpr std::string_view kHold = "hold";
 
 // Out-of-range settings are pulled into the range where the update rules are
 // defined: omega in (0.5, 1] (Even-Dar & Mansour), gamma below 1 (the task
@@ -103,6 +104,7 @@ void TabularLearner::reset() noexcept {
   counters_ = LearnerCounters{};
   rng_.seed(cfg_.seed);
   last_reason_ = {};
+  open_ = Open{};
   on_reset();
 }
 
@@ -196,6 +198,12 @@ std::uint8_t TabularLearner::choose_action(std::size_t state,
   if (n == 1) {
     ++counters_.only_eligible;
     last_reason_ = kOnlyEligible;
+  } else if (!cfg_.frozen && open_.valid && open_.s == state && open_.a < kMaxActions &&
+             able[open_.a]) {
+    // The state has not changed since the held choice: keep it.
+    ++counters_.holds;
+    last_reason_ = kHold;
+    a = static_cast<std::uint8_t>(open_.a);
   } else if (cfg_.frozen) {
     ++counters_.exploitations;
     last_reason_ = kExploit;
@@ -231,12 +239,40 @@ void TabularLearner::reward(const cas::SelectorState& state, std::uint8_t unit, 
     ++counters_.unlearnt_rewards;
     return;
   }
-  learn_action(encode(state), a, reward, encode(next));
+  const std::size_t s = encode(state);
+  const std::size_t nx = encode(next);
+  if (cfg_.hold_max_rewards == 0 || cfg_.frozen || !std::isfinite(reward) || s >= space_.size() ||
+      nx >= space_.size()) {
+    learn_action(s, a, reward, nx);  // counts what is wrong, or learns one period
+    return;
+  }
+  // A reward that does not continue the held stretch (another state or unit,
+  // or the stretch was left) closes it first.
+  if (open_.valid && (open_.s != s || open_.a != a || open_.next != s)) close_open(false);
+  if (!open_.valid) open_ = Open{true, s, a, 0.0, 1.0, 0, s};
+  open_.reward += (cfg_.discount_per_decision ? 1.0 : open_.discount) * reward;
+  open_.discount = cfg_.discount_per_decision ? cfg_.gamma : open_.discount * cfg_.gamma;
+  ++open_.rewards;
+  ++counters_.held_rewards;
+  open_.next = nx;
+  if (nx != s || open_.rewards >= cfg_.hold_max_rewards) close_open(false);
+}
+
+void TabularLearner::close_open(bool terminal) noexcept {
+  if (!open_.valid) return;
+  const Open o = open_;
+  open_ = Open{};
+  learn_action(o.s, o.a, o.reward, o.next, terminal ? 0.0 : o.discount);
 }
 
 void TabularLearner::learn_action(std::size_t state, std::size_t action, double reward,
                                   std::size_t next) noexcept {
-  if (!std::isfinite(reward)) {
+  learn_action(state, action, reward, next, cfg_.gamma);
+}
+
+void TabularLearner::learn_action(std::size_t state, std::size_t action, double reward,
+                                  std::size_t next, double discount) noexcept {
+  if (!std::isfinite(reward) || !std::isfinite(discount)) {
     ++counters_.bad_rewards;
     return;
   }
@@ -252,11 +288,16 @@ void TabularLearner::learn_action(std::size_t state, std::size_t action, double 
     ++counters_.frozen_rewards;
     return;
   }
-  learn(state, action, reward, next);
+  learn(state, action, reward, next, std::clamp(discount, 0.0, 1.0));
 }
 
 void TabularLearner::end_episode() noexcept {
-  if (!cfg_.frozen) on_end_episode();
+  if (cfg_.frozen) {
+    open_ = Open{};
+    return;
+  }
+  close_open(true);
+  on_end_episode();
 }
 
 double TabularLearner::q(std::size_t state, std::size_t action) const noexcept {

@@ -9,10 +9,11 @@ namespace marca::agents::learning {
 
 // ---- Q-learning ----
 
-void QLearning::learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept {
+void QLearning::learn(std::size_t s, std::size_t a, double r, std::size_t next,
+                      double discount) noexcept {
   Table& t = tables_[0];
   const double alpha = rate(t, s, a);
-  const double target = r + cfg_.gamma * max_q(t, next);
+  const double target = r + discount * max_q(t, next);
   t.set_q(s, a, (1.0 - alpha) * t.q(s, a) + alpha * target);
   t.visit(s, a);
   ++counters_.updates;
@@ -25,7 +26,8 @@ void Sarsa::on_chosen(std::size_t s, std::uint8_t a) noexcept {
   last_choice_ = a;
 }
 
-void Sarsa::learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept {
+void Sarsa::learn(std::size_t s, std::size_t a, double r, std::size_t next,
+                  double discount) noexcept {
   if (pending_.valid) {
     const Table& t = tables_[0];
     double boot = 0.0;
@@ -38,13 +40,13 @@ void Sarsa::learn(std::size_t s, std::size_t a, double r, std::size_t next) noex
     }
     update(pending_, boot);
   }
-  pending_ = Pending{true, s, a, r, next};
+  pending_ = Pending{true, s, a, r, next, discount};
 }
 
 void Sarsa::update(const Pending& p, double bootstrap) noexcept {
   Table& t = tables_[0];
   const double alpha = rate(t, p.s, p.a);
-  t.set_q(p.s, p.a, (1.0 - alpha) * t.q(p.s, p.a) + alpha * (p.r + cfg_.gamma * bootstrap));
+  t.set_q(p.s, p.a, (1.0 - alpha) * t.q(p.s, p.a) + alpha * (p.r + p.discount * bootstrap));
   t.visit(p.s, p.a);
   ++counters_.updates;
 }
@@ -62,12 +64,13 @@ void Sarsa::on_reset() noexcept {
 
 // ---- Double Q-learning ----
 
-void DoubleQ::learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept {
+void DoubleQ::learn(std::size_t s, std::size_t a, double r, std::size_t next,
+                    double discount) noexcept {
   const std::size_t k = (rng_.next() >> 63) != 0 ? 1U : 0U;
   Table& upd = tables_[k];
   const Table& other = tables_[1U - k];
   const double alpha = rate(upd, s, a);
-  const double target = r + cfg_.gamma * other.q(next, argmax(upd, next));
+  const double target = r + discount * other.q(next, argmax(upd, next));
   upd.set_q(s, a, (1.0 - alpha) * upd.q(s, a) + alpha * target);
   upd.visit(s, a);
   ++counters_.updates;
@@ -104,7 +107,7 @@ std::uint8_t Ucb1::choose(std::size_t s, const std::array<bool, kMaxActions>& el
   return best;
 }
 
-void Ucb1::learn(std::size_t s, std::size_t a, double r, std::size_t) noexcept {
+void Ucb1::learn(std::size_t s, std::size_t a, double r, std::size_t, double) noexcept {
   Table& t = tables_[0];
   const std::uint32_t n = t.visits(s, a);
   // The first sample replaces the prior: the mean is of observed rewards only.

@@ -77,6 +77,7 @@ TEST_F(CasNav, ReselectionRewardsTheUnitThatRan) {
   LearnerConfig c = nav_learner_config();
   c.epsilon0 = 0.0;
   c.epsilon_min = 0.0;
+  c.hold_max_rewards = 0;  // one transition per reselection period
   ASSERT_TRUE(slot.emplace(Algorithm::kQLearning, c));
   nav.set_selector(slot.selector());
   ASSERT_NE(seq.desire(place.root()), cas::kNoTerm);
@@ -106,6 +107,7 @@ TEST_F(CasNav, ExploringLearnerOnlyStartsUnitsOfTheAgent) {
   LearnerConfig c = nav_learner_config();
   c.epsilon0 = 1.0;
   c.epsilon_min = 1.0;
+  c.hold_max_rewards = 0;  // a fresh (random) choice every period, not a held one
   ASSERT_TRUE(slot.emplace(Algorithm::kSarsa, c));
   nav.set_selector(slot.selector());
   ASSERT_NE(seq.desire(place.root()), cas::kNoTerm);

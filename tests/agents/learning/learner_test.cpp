@@ -407,6 +407,108 @@ TEST(Determinism, SameSeedSameChoices) {
   }
 }
 
+// Decision holding (LearnerConfig::hold_max_rewards): while the state stays
+// the same, the chosen unit is kept without an exploration draw, and the
+// periods' rewards make one transition, discounted per period, learnt when
+// the state changes, when the hold is full, or as terminal at the episode's end.
+TEST(Hold, AStretchOfUnchangedStateIsOneTransition) {
+  NamedUnit reactive("reactive"), deliberative("deliberative"), human("human", cas::SkillKind::kHuman);
+  const std::array<cas::SkillUnit*, cas::kSkillUnits> units{&reactive, &deliberative, &human, nullptr};
+  const std::array<bool, cas::kSkillUnits> all{true, true, true, false};
+  LearnerConfig c = nav_learner_config();
+  c.epsilon0 = 1.0;  // every fresh decision explores: a hold must not
+  c.epsilon_min = 1.0;
+  c.hold_max_rewards = 4;
+  c.discount_per_decision = false;  // gamma per period (the next test: per decision)
+  const double g = c.gamma;
+  static QLearning l(c);
+  const cas::SelectorState s0 = kNavStateSpace.decode(0);
+  const cas::SelectorState s1 = kNavStateSpace.decode(1);
+  const std::size_t i0 = kNavStateSpace.index(s0).index;
+  const std::size_t i1 = kNavStateSpace.index(s1).index;
+
+  const cas::UnitChoice first = l.select(s0, cas::ActionKind::kGoTo, units, all);
+  ASSERT_LT(first.unit, 3U);
+  const std::size_t a = l.action_of_unit(first.unit);
+  const double max0 = std::max({l.q(i0, 0), l.q(i0, 1), l.q(i0, 2)});
+  for (int k = 0; k < 3; ++k) {
+    l.reward(s0, first.unit, 1.0, s0);
+    const cas::UnitChoice again = l.select(s0, cas::ActionKind::kGoTo, units, all);
+    EXPECT_EQ(again.unit, first.unit);
+    EXPECT_EQ(again.reason, "hold");
+  }
+  EXPECT_EQ(l.counters().updates, 0U) << "nothing is learnt inside a stretch";
+  EXPECT_TRUE(l.holding());
+  EXPECT_EQ(l.counters().holds, 3U);
+  // The fourth reward fills the hold: one update, the first of the pair (alpha 1).
+  l.reward(s0, first.unit, 1.0, s0);
+  EXPECT_EQ(l.counters().updates, 1U);
+  EXPECT_FALSE(l.holding());
+  const double stretch = 1.0 + g + g * g + g * g * g;
+  const double g4 = g * g * g * g;
+  EXPECT_NEAR(l.q(i0, a), stretch + g4 * max0, 1e-9);
+
+  // A change of state closes the stretch at once, bootstrapping on the new state.
+  const double q_before = l.q(i0, a);
+  const double alpha = l.alpha(i0, a);
+  const double max1 = std::max({l.q(i1, 0), l.q(i1, 1), l.q(i1, 2)});
+  l.reward(s0, first.unit, 2.0, s1);
+  EXPECT_EQ(l.counters().updates, 2U);
+  EXPECT_NEAR(l.q(i0, a), (1.0 - alpha) * q_before + alpha * (2.0 + g * max1), 1e-9);
+
+  // The episode's end closes an open stretch as terminal (no bootstrap).
+  l.reward(s1, first.unit, 3.0, s1);
+  l.reward(s1, first.unit, 3.0, s1);
+  EXPECT_TRUE(l.holding());
+  const std::size_t a1 = a;
+  const double q1 = l.q(i1, a1);
+  const double alpha1 = l.alpha(i1, a1);
+  l.end_episode();
+  EXPECT_FALSE(l.holding());
+  EXPECT_EQ(l.counters().updates, 3U);
+  EXPECT_NEAR(l.q(i1, a1), (1.0 - alpha1) * q1 + alpha1 * (3.0 + g * 3.0), 1e-9);
+
+  // Another unit's reward in the same state (a switch the agent made) ends the stretch too.
+  (void)l.select(s0, cas::ActionKind::kGoTo, units, all);
+  l.reward(s0, 0, 1.0, s0);
+  l.reward(s0, 1, 1.0, s0);
+  EXPECT_EQ(l.counters().updates, 4U);
+}
+
+// discount_per_decision: a stretch's rewards are summed undiscounted and the
+// next state's value is discounted once, whatever the stretch's length.
+TEST(Hold, PerDecisionDiscountSumsTheStretchAndDiscountsOnce) {
+  NamedUnit reactive("reactive");
+  LearnerConfig c = nav_learner_config();
+  c.hold_max_rewards = 10;
+  c.discount_per_decision = true;
+  static QLearning l(c);
+  l.bind_units({&reactive, nullptr, nullptr, nullptr});
+  const cas::SelectorState s0 = kNavStateSpace.decode(0);
+  const cas::SelectorState s1 = kNavStateSpace.decode(1);
+  const std::size_t i0 = kNavStateSpace.index(s0).index;
+  const std::size_t i1 = kNavStateSpace.index(s1).index;
+  const std::size_t a = l.action_of_unit(0);
+  const double max1 = std::max({l.q(i1, 0), l.q(i1, 1), l.q(i1, 2)});
+  for (int k = 0; k < 4; ++k) l.reward(s0, 0, 2.0, s0);
+  l.reward(s0, 0, 2.0, s1);  // five periods, then the state changes
+  EXPECT_EQ(l.counters().updates, 1U);
+  EXPECT_NEAR(l.q(i0, a), 10.0 + c.gamma * max1, 1e-9);
+}
+
+// Without holding, every reward is its own one-period transition (rule (4)).
+TEST(Hold, OffLearnsEveryPeriod) {
+  NamedUnit reactive("reactive");
+  LearnerConfig c = nav_learner_config();
+  c.hold_max_rewards = 0;
+  static QLearning l(c);
+  const cas::SelectorState s0 = kNavStateSpace.decode(0);
+  l.bind_units({&reactive, nullptr, nullptr, nullptr});
+  for (int k = 0; k < 3; ++k) l.reward(s0, 0, 1.0, s0);
+  EXPECT_EQ(l.counters().updates, 3U);
+  EXPECT_FALSE(l.holding());
+}
+
 }  // namespace
 }  // namespace marca::agents::learning::test
 

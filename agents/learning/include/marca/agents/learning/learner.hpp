@@ -62,6 +62,21 @@ struct LearnerConfig {
   // few samples must beat a well-sampled one by more than its uncertainty
   // before the greedy policy takes it. 0: plain argmax. Reward units.
   double pessimism{0.0};
+  // Decision holding (a semi-Markov decision per stretch of unchanged state):
+  // while the encoded state stays the same, select() keeps the unit it chose
+  // (reason "hold": no exploration draw) and reward() sums the periods'
+  // rewards, discounted by gamma per period, into one transition, learnt when
+  // the state changes, after `hold_max_rewards` rewards, or at the episode's
+  // end (as terminal). The comparison of two units is then of the stretch
+  // each would drive, not of one period's cost. 0: every reward is learnt
+  // alone (the one-step rule (4)).
+  std::uint32_t hold_max_rewards{0};
+  // With holding: discount per decision, not per period. A held stretch's
+  // rewards are summed undiscounted and the next decision's value is
+  // discounted by gamma once, whatever the stretch's length, so the horizon
+  // is about 1 / (1 - gamma) decisions (most of an episode at 0.9), the
+  // measure an episode's total reward compares.
+  bool discount_per_decision{false};
 };
 using QLearningConfig = LearnerConfig;
 using SarsaConfig = LearnerConfig;
@@ -86,6 +101,8 @@ struct LearnerCounters {
   std::uint64_t bad_states{0};        // states with a feature out of range or missing
   std::uint64_t bad_units{0};    // rewards for a unit index out of range, or an action out of range
   std::uint64_t bad_rewards{0};  // non-finite rewards (ignored)
+  std::uint64_t holds{0};        // select() calls that kept the held unit (hold_max_rewards)
+  std::uint64_t held_rewards{0}; // rewards summed into a held transition
 };
 
 // Outcome of save()/load(): `message` names the file(s) and what was wrong.
@@ -120,6 +137,11 @@ class TabularLearner : public cas::SmartSelector {
                                            const std::array<bool, kMaxActions>& eligible) noexcept;
   void learn_action(std::size_t state, std::size_t action, double reward,
                     std::size_t next) noexcept;
+  // One transition of `discount` (gamma^k for k periods; 0: terminal).
+  void learn_action(std::size_t state, std::size_t action, double reward, std::size_t next,
+                    double discount) noexcept;
+  // A held transition is open (hold_max_rewards > 0).
+  [[nodiscard]] bool holding() const noexcept { return open_.valid; }
   // The episode ended: SARSA closes its pending transition as terminal
   // (no bootstrap); the others have nothing pending.
   void end_episode() noexcept;
@@ -181,9 +203,11 @@ class TabularLearner : public cas::SmartSelector {
   // Picks among eligible actions (at least two are eligible; never frozen).
   [[nodiscard]] virtual std::uint8_t choose(std::size_t state,
                                             const std::array<bool, kMaxActions>& eligible) noexcept;
-  // One experience tuple (never frozen, reward finite, indices valid).
-  virtual void learn(std::size_t state, std::size_t action, double reward,
-                     std::size_t next) noexcept = 0;
+  // One experience tuple (never frozen, reward finite, indices valid);
+  // `discount` multiplies the next state's value: gamma for one period,
+  // gamma^k for a held stretch of k, 0 at a terminal.
+  virtual void learn(std::size_t state, std::size_t action, double reward, std::size_t next,
+                     double discount) noexcept = 0;
   virtual void on_end_episode() noexcept {}
   virtual void on_reset() noexcept {}
   // The value select() maximises when greedy (Double Q: the sum of both).
@@ -208,6 +232,19 @@ class TabularLearner : public cas::SmartSelector {
 
  private:
   void install_default() noexcept;
+  void close_open(bool terminal) noexcept;
+
+  // The held transition (hold_max_rewards): its discounted reward so far.
+  struct Open {
+    bool valid{false};
+    std::size_t s{0};
+    std::size_t a{0};
+    double reward{0.0};
+    double discount{1.0};  // gamma^rewards
+    std::uint32_t rewards{0};
+    std::size_t next{0};
+  };
+  Open open_{};
 
   Algorithm algorithm_;
   std::size_t table_count_;

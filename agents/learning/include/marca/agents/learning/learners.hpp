@@ -24,7 +24,7 @@ class QLearning final : public TabularLearner {
       : TabularLearner(Algorithm::kQLearning, 1, space, actions, cfg) {}
 
  protected:
-  void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
+  void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
 };
 
 class Sarsa final : public TabularLearner {
@@ -40,7 +40,7 @@ class Sarsa final : public TabularLearner {
   // The transition (s, a, r, s') is held until the next one (s', a', ...)
   // shows which action was taken in s'; when the next experience starts
   // elsewhere, the last action chosen in s' is used, else the greedy one.
-  void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
+  void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
   void on_chosen(std::size_t s, std::uint8_t a) noexcept override;
   void on_end_episode() noexcept override;
   void on_reset() noexcept override;
@@ -52,6 +52,7 @@ class Sarsa final : public TabularLearner {
     std::size_t a{0};
     double r{0.0};
     std::size_t next{0};
+    double discount{0.0};
   };
   void update(const Pending& p, double bootstrap) noexcept;
   Pending pending_{};
@@ -67,7 +68,7 @@ class DoubleQ final : public TabularLearner {
       : TabularLearner(Algorithm::kDoubleQ, 2, space, actions, cfg) {}
 
  protected:
-  void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
+  void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
   [[nodiscard]] double value(std::size_t s, std::size_t a) const noexcept override;
 };
 
@@ -82,7 +83,7 @@ class Ucb1 final : public TabularLearner {
 
  protected:
   // Q holds the sample mean of the rewards (alpha = 1/n), n(s,a) the plays.
-  void learn(std::size_t s, std::size_t a, double r, std::size_t next) noexcept override;
+  void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
   [[nodiscard]] std::uint8_t choose(
       std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
 };

@@ -25,21 +25,27 @@ inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kN
 
 // The intuitive rule as a prior: the action it picks starts at kNavPriorQ,
 // the others at kNavPriorOtherQ (so an untrained or fallback table behaves
-// like the rule). The gap is about one return's size (a typical reselection
-// period pays -2..+1.5, gamma 0.9): after its first samples the rule's own
-// action stays ahead of untried ones, which exploration must try before they
-// can win. With the others at 0 the rule's action, once sampled at a negative
-// value, lost at once to every untried action.
+// like the rule). A pair's first update replaces its prior (alpha 1), so the
+// prior only orders the untried: with the others at 0 the rule's action,
+// once sampled at a negative value, lost at once to every untried action.
 inline constexpr double kNavPriorQ = 1.0;
 inline constexpr double kNavPriorOtherQ = -10.0;
-// The greedy choice's pessimism (LearnerConfig::pessimism): about the spread
-// of a state's Q estimates after a handful of noisy samples.
+// The greedy choice's pessimism (LearnerConfig::pessimism), in the unit of a
+// held decision's return (tens to hundreds with decision holding).
 inline constexpr double kNavPessimism = 5.0;
+// Decision holding (LearnerConfig::hold_max_rewards, discount_per_decision):
+// a choice holds while the state is unchanged, for up to 120 reselection
+// periods (60 s), and gamma discounts per decision (docs/learning.md).
+inline constexpr std::uint32_t kNavHoldMaxRewards = 120;
+// Epsilon's decay per decision: with holding a mission makes 10 to 20
+// decisions, so the floor (0.02) comes after about 270 decisions.
+inline constexpr double kNavEpsilonDecay = 0.99;
 [[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state,
                                          std::size_t action) noexcept;
 
-// Defaults for the Navigational Agent (docs/learning.md): gamma 0.9,
-// omega 0.8, epsilon 0.3 -> 0.02 by 0.999 per decision, the intuitive prior.
+// Defaults for the Navigational Agent (docs/learning.md): gamma 0.9 per
+// decision with decision holding, omega 0.8, epsilon 0.3 -> 0.02 by 0.99
+// per decision, the intuitive prior, the pessimistic greedy choice.
 [[nodiscard]] LearnerConfig nav_learner_config() noexcept;
 
 }  // namespace marca::agents::learning
