@@ -232,7 +232,7 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
   sub.add_option("--jobs", c.jobs, "Episodes run in parallel (one thread per seed and policy chain), default 1");
   sub.add_option("--max-episode-s", c.max_episode_s, "Simulated seconds an episode may last (default 150)");
   sub.add_option("--fig7-states", a.fig7_text,
-                 "The two Fig 7 states, O,LM,CO,RE,HE/O,LM,CO,RE,HE (default 0,0,1,2,2/0,0,1,0,2)");
+                 "The two Fig 7 states, O,LM,CO,RE,HE/O,LM,CO,RE,HE (default 1,0,0,2,2/1,0,0,0,2)");
   sub.add_option("--trace", a.trace_texts,
                  "Also write the mission report (summary.json, trajectory.csv, decisions.csv, acl.log, "
                  "trajectory.png) of episode POLICY:SEED:EPISODE to OUT/trace/ (repeatable; EPISODE counts "

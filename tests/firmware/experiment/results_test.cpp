@@ -257,6 +257,8 @@ TEST(ExperimentResults, ChecksReadTheNumbers) {
   c.seeds = 30;
   c.episodes = 120;
   c.policies = {"q-learning", "intuitive"};
+  // The fake's energy-dependent states are the critical-obstacle pair.
+  c.fig7_states = {NavState{0, 0, 1, 2, 2}, NavState{0, 0, 1, 0, 2}};
   const json r = results_of({run_one(c)});
   std::map<std::string, bool> pass;
   for (const json& k : r["comparison"]["checks"]) pass[k["name"]] = k["pass"];

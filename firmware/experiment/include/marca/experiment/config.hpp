@@ -44,9 +44,10 @@ using NavState = std::array<std::uint8_t, 5>;
 // The index of a state in the Navigational learners' table (kNavStateSpace).
 [[nodiscard]] std::size_t nav_state_index(const NavState& s) noexcept;
 
-// The default Fig 7 pair: the critical-obstacle state with the robot's energy
-// high and low (human energy high in both). docs/experiment.md says why.
-inline constexpr std::array<NavState, 2> kDefaultFig7States{NavState{0, 0, 1, 2, 2}, NavState{0, 0, 1, 0, 2}};
+// The default Fig 7 pair: an unexpected obstacle (no local minimum, no
+// critical obstacle) with the robot's energy high and low, human energy high
+// in both. Chosen on the tuning seeds 1..10 (docs/experiment.md says why).
+inline constexpr std::array<NavState, 2> kDefaultFig7States{NavState{1, 0, 0, 2, 2}, NavState{1, 0, 0, 0, 2}};
 
 // One episode whose mission report the run also writes (--trace): the
 // policy, the seed and the episode (0-based here; 1-based on the command
