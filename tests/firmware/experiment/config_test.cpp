@@ -26,6 +26,19 @@ std::string parse(std::vector<std::string> argv, CliArgs& a) {
   return "";
 }
 
+// A command line that must be refused, and a part of the message it must get.
+struct BadArgs {
+  std::vector<std::string> argv;
+  const char* message;
+};
+void expect_refused(const std::vector<BadArgs>& cases) {
+  for (const BadArgs& c : cases) {
+    CliArgs a;
+    const std::string e = parse(c.argv, a);
+    EXPECT_NE(e.find(c.message), std::string::npos) << testing::PrintToString(c.argv) << " -> \"" << e << "\"";
+  }
+}
+
 TEST(ExperimentArgs, DefaultsAreValid) {
   CliArgs a;
   EXPECT_EQ(parse({}, a), "");
@@ -70,11 +83,7 @@ TEST(ExperimentArgs, ShardErrorsSayWhatIsWrong) {
 }
 
 TEST(ExperimentArgs, RangeAndNameErrors) {
-  struct Case {
-    std::vector<std::string> argv;
-    const char* message;
-  };
-  const std::vector<Case> cases{
+  expect_refused({
       {{"--episodes", "0"}, "--episodes must be in 1..1000000"},
       {{"--seeds", "0"}, "--seeds must be in 1..100000"},
       {{"--jobs", "0"}, "--jobs must be in 1..256"},
@@ -90,12 +99,7 @@ TEST(ExperimentArgs, RangeAndNameErrors) {
       {{"--episodes", "abc"}, "cli:"},
       {{"--episodes", "-3"}, "--episodes"},
       {{"--bogus"}, "cli:"},
-  };
-  for (const Case& c : cases) {
-    CliArgs a;
-    const std::string e = parse(c.argv, a);
-    EXPECT_NE(e.find(c.message), std::string::npos) << c.argv.front() << " -> \"" << e << "\"";
-  }
+  });
 }
 
 // --trace POLICY:SEED:EPISODE picks episodes whose mission report is written;
@@ -109,11 +113,7 @@ TEST(ExperimentArgs, TraceNamesEpisodesAndRejectsWhatIsNotRun) {
   ASSERT_EQ(a.cfg.traces.size(), 2U);
   EXPECT_EQ(a.cfg.traces[0], (TraceSpec{"q-learning", 4, 11}));
   EXPECT_EQ(a.cfg.traces[1], (TraceSpec{"intuitive", 7, 0}));
-  struct Case {
-    std::vector<std::string> argv;
-    const char* message;
-  };
-  const std::vector<Case> cases{
+  expect_refused({
       {{"--trace", "q-learning:1"}, "not three fields"},
       {{"--trace", "q-learning:1:2:3"}, "not three fields"},
       {{"--trace", "magic:1:2"}, "unknown policy \"magic\""},
@@ -123,12 +123,7 @@ TEST(ExperimentArgs, TraceNamesEpisodesAndRejectsWhatIsNotRun) {
       {{"--trace", "sarsa:1:2"}, "the policy is not in --policies"},
       {{"--seeds", "2", "--trace", "q-learning:3:2"}, "seed 3 is not run (seeds 1..2)"},
       {{"--episodes", "5", "--eval-episodes", "1", "--trace", "q-learning:1:7"}, "a run has 6 episodes"},
-  };
-  for (const Case& c : cases) {
-    CliArgs b;
-    const std::string e = parse(c.argv, b);
-    EXPECT_NE(e.find(c.message), std::string::npos) << c.argv.back() << " -> \"" << e << "\"";
-  }
+  });
 }
 
 TEST(ExperimentArgs, MergeSubcommandAndFlag) {
