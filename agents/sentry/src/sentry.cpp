@@ -112,32 +112,6 @@ bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cm
   return false;
 }
 
-bool in_laser_view(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose, double x_m,
-                   double y_m) noexcept {
-  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
-  if (n == 0 || !(scan.angle_increment_rad > 0.0f)) return false;
-  // Into the laser's frame (on the centre line, laser_x_m ahead of the axle).
-  const double dx = x_m - pose.x_m;
-  const double dy = y_m - pose.y_m;
-  const double ct = std::cos(pose.theta_rad);
-  const double st = std::sin(pose.theta_rad);
-  const double lx = ct * dx + st * dy - c.footprint.laser_x_m;
-  const double ly = -st * dx + ct * dy;
-  const double range = std::hypot(lx, ly);
-  if (!(range < static_cast<double>(scan.range_max_m))) return false;
-  const double k = (std::atan2(ly, lx) - static_cast<double>(scan.angle_min_rad)) /
-                   static_cast<double>(scan.angle_increment_rad);
-  if (!(k >= -0.5) || !(k <= static_cast<double>(n) - 0.5)) return false;
-  const auto beam = std::min(n - 1U, static_cast<std::size_t>(std::lround(std::max(0.0, k))));
-  const float r = scan.ranges_m[beam];
-  // A return well short of the point hides it: the beam did not reach it.
-  if (std::isfinite(r) && static_cast<double>(r) >= c.min_range_m && r < scan.range_max_m &&
-      static_cast<double>(r) < range - 0.10) {
-    return false;
-  }
-  return true;
-}
-
 namespace {
 
 // The point (x, y) of the chair frame is inside the footprint grown by `m`.
@@ -156,6 +130,31 @@ void to_chair(const Pose& pose, double wx, double wy, double& x, double& y) noex
 }
 
 }  // namespace
+
+bool in_laser_view(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose, double x_m,
+                   double y_m) noexcept {
+  const std::size_t n = std::min<std::size_t>(scan.beam_count, hal::LaserScan::kMaxBeams);
+  if (n == 0 || !(scan.angle_increment_rad > 0.0f)) return false;
+  // Into the laser's frame (on the centre line, laser_x_m ahead of the axle).
+  double cx = 0.0;
+  double ly = 0.0;
+  to_chair(pose, x_m, y_m, cx, ly);
+  const double lx = cx - c.footprint.laser_x_m;
+  const double range = std::hypot(lx, ly);
+  if (!(range < static_cast<double>(scan.range_max_m))) return false;
+  const double k = (std::atan2(ly, lx) - static_cast<double>(scan.angle_min_rad)) /
+                   static_cast<double>(scan.angle_increment_rad);
+  if (!(k >= -0.5) || !(k <= static_cast<double>(n) - 0.5)) return false;
+  const auto beam = std::min(n - 1U, static_cast<std::size_t>(std::lround(std::max(0.0, k))));
+  const float r = scan.ranges_m[beam];
+  // A return well short of the point hides it: the beam did not reach it.
+  if (std::isfinite(r) && static_cast<double>(r) >= c.min_range_m && r < scan.range_max_m &&
+      static_cast<double>(r) < range - 0.10) {
+    return false;
+  }
+  return true;
+}
+
 
 void ObstacleMemory::update(const SentryConfig& c, const hal::LaserScan& scan, const Pose& pose,
                             std::int64_t now_ns) noexcept {
@@ -566,7 +565,6 @@ SentryVerdict Sentry::check(const hal::SensorSnapshot& s, const Pose& pose, cons
     reflexes |= kReflexObstacle;
     ++counters_.memory_stops;
   }
-  counters_.memory_overwritten = memory_.overwritten();
 
   // ---- alerts on rising edges, clears on falling edges ----
   for (std::size_t k = 0; k < kReflexCount; ++k) {

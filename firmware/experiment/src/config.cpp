@@ -11,13 +11,17 @@ namespace marca::experiment {
 
 namespace {
 
-bool parse_size(std::string_view text, std::size_t& out) {
+// A whole non-negative number that fits T, and nothing else (no sign, no spaces).
+template <class T>
+bool parse_uint(std::string_view text, T& out) {
   if (text.empty()) return false;
   const char* b = text.data();
   const char* e = b + text.size();
   auto [p, ec] = std::from_chars(b, e, out);
   return ec == std::errc{} && p == e;
 }
+
+bool parse_size(std::string_view text, std::size_t& out) { return parse_uint(text, out); }
 
 std::string trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -194,18 +198,9 @@ bool parse_trace(std::string_view text, TraceSpec& out, std::string& error) {
   TraceSpec s;
   s.policy = trim(std::string_view(t).substr(0, a));
   if (!known_policy(s.policy)) return fail("unknown policy \"" + s.policy + "\"");
-  const auto number = [](std::string_view f, std::uint64_t& v) {
-    if (f.empty() || f.size() > 18) return false;
-    v = 0;
-    for (char ch : f) {
-      if (ch < '0' || ch > '9') return false;
-      v = v * 10U + static_cast<std::uint64_t>(ch - '0');
-    }
-    return true;
-  };
   std::uint64_t ep = 0;
-  if (!number(std::string_view(t).substr(a + 1, b - a - 1), s.seed)) return fail("the seed is not a whole number");
-  if (!number(std::string_view(t).substr(b + 1), ep) || ep == 0) {
+  if (!parse_uint(std::string_view(t).substr(a + 1, b - a - 1), s.seed)) return fail("the seed is not a whole number");
+  if (!parse_uint(std::string_view(t).substr(b + 1), ep) || ep == 0) {
     return fail("the episode is not a whole number from 1");
   }
   s.episode = static_cast<std::size_t>(ep - 1U);

@@ -185,7 +185,6 @@ struct SentryCounters {
   std::uint32_t inhibited_cycles{0};
   std::uint32_t rear_swing_stops{0};  // cycles a turn was stopped for the rear swinging into the map
   std::uint32_t memory_stops{0};      // cycles a motion was stopped for a remembered return
-  std::uint32_t memory_overwritten{0};  // remembered returns dropped for room (the oldest go)
 };
 
 // A laser return the Sentry remembers, in the frame of the pose it is given.
