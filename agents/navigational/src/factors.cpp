@@ -33,6 +33,11 @@ void NavFactors::new_goal(const Point2& goal, std::int64_t now_ms) noexcept {
   best_ms_ = now_ms;
 }
 
+void NavFactors::restart_progress(std::int64_t now_ms) noexcept {
+  best_distance_m_ = 1e9;
+  best_ms_ = now_ms;
+}
+
 bool NavFactors::on_map(double x_m, double y_m) const noexcept {
   const world::GridView* g = cfg_.map;
   if (g == nullptr || !g->valid()) return false;

@@ -42,6 +42,7 @@ void set_goal(NavShared& sh, const cas::SkillParams& p, std::int64_t now_ms) noe
   }
   sh.goal = g;
   sh.goal_set = true;
+  sh.goal_is_current = true;
   sh.target = g;
 }
 
@@ -232,7 +233,10 @@ bool HumanUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcept {
     if (places_[k].label.view() == p.label.view()) index = places_[k].index;
   }
   if (index == hal::hmi::kNoPlace) return false;  // the person's module would not know the place
-  if (p.has_pose) set_goal(sh_, p, now_ms);  // arrival: this go-to's goal, not an older one
+  // Arrival: this go-to's goal, not an older one. Without a pose (the
+  // Semantic Bridge gives a person the place's words) the goal is the one a
+  // robotic unit of this request set, if any (NavShared::goal_is_current).
+  if (p.has_pose) set_goal(sh_, p, now_ms);
   send(hal::hmi::PromptKind::kGuide, index);
   active_seq_ = seq_;
   person_done_ = false;
@@ -377,6 +381,11 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   // nowhere must not look free to the learner.
   const bool driving = active_action() != cas::kNoTerm;
   const double remaining = driving && sh_.goal_set ? remaining_m(sh_) : -1.0;
+  const cas::SkillUnit* unit = active_unit();
+  const bool navigating = unit == &reactive_ || unit == &deliberative_ || unit == &human_;
+  if (navigating && !was_navigating_) sh_.factors.restart_progress(now_ms);  // a new request
+  if (!navigating) sh_.goal_is_current = false;  // the next request's units say what its goal is
+  was_navigating_ = navigating;
   (void)sh_.factors.update(s, pose, target, person_alerts, now_ms, remaining);
   // This cycle's share of the reward period: progress along the route to the
   // subgoal, the nearest return, the onset of a Sentry stop (one penalty per
@@ -400,6 +409,12 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   last_cycle_ms_ = now_ms;
   sh_.out = NavTwist{};
   step(now_ms);
+  if (navigating && sh_.goal_is_current && sh_.fail_reason.data() == nullptr && sh_.cfg.stall_fail_ms > 0 &&
+      active_unit() == unit &&
+      sh_.factors.no_progress_ms(now_ms) > sh_.cfg.stall_fail_ms) {
+    sh_.fail_reason = "navigation: no progress";
+    ++stalls_;
+  }
   if (sh_.fail_reason.data() != nullptr && active_action() != cas::kNoTerm) {
     const std::string_view why = sh_.fail_reason;
     sh_.fail_reason = {};

@@ -21,7 +21,7 @@ using testing::Wall;
 constexpr std::int64_t kUtc = 1'800'000'000'000;
 
 struct Rig {
-  explicit Rig(const FactorConfig& fc = {}) {
+  explicit Rig(const FactorConfig& fc = {}, const NavConfig& nc = {}) : nav{port, nav_id, world_id, nc} {
     nav.configure_factors(fc);
     EXPECT_TRUE(nav.add_place("desk", 7));
     acl::ContentTerm desk;
@@ -35,7 +35,7 @@ struct Rig {
   acl::AgentId seq_id{*bus.add_agent("plan-sequencer", 0)};
   acl::AgentId world_id{*bus.add_agent("world-modeller", 0)};
   cas::BusPort<Bus> port{bus};
-  NavigationalAgent nav{port, nav_id, world_id};
+  NavigationalAgent nav;
   Point2 goal{4.0, 0.0};
   Pose2 pose{};
   std::vector<Wall> walls;
@@ -103,7 +103,12 @@ TEST(NavAgent, ClearWayIsDeliberativeAndReportsDone) {
 }
 
 TEST(NavAgent, ObstacleAheadIsReactiveThenDeliberativeAroundIt) {
-  Rig r;
+  // The point here is the reselection. Around this box the units take about
+  // 88 s (VFH+ hesitates in front of it for a minute), longer than the stall
+  // time: off, or the step would fail (StalledStepFails... below).
+  NavConfig nc;
+  nc.stall_fail_ms = 0;
+  Rig r{FactorConfig{}, nc};
   add_rect(r.walls, 1.3, -0.3, 1.6, 0.3);  // a box 1.3 m ahead of the axle, on the way to the desk
   r.request_go_to();
   (void)r.cycle();
@@ -186,6 +191,48 @@ TEST(NavAgent, BoxedInFailsWithTheReason) {
   // not learn that failing at once is cheap. Without it the few seconds of
   // standing boxed in cost about -5.
   EXPECT_LE(r.nav.total_reward(), -agents::learning::kPenaltyFailure);
+}
+
+// The chair gets nowhere (the wheels turn, the pose does not change) and no
+// unit gives up by itself: the deliberative unit sees a clear path. The step
+// fails after NavConfig::stall_fail_ms, once; a new request starts a new clock.
+TEST(NavAgent, StalledStepFailsAfterTheStallTimeAndANewRequestStartsAfresh) {
+  Rig r;
+  const std::int64_t stall = NavConfig{}.stall_fail_ms;
+  ASSERT_GT(stall, 0);
+  r.request_go_to();
+  (void)r.cycle(false);
+  ASSERT_NE(r.nav.active_unit(), nullptr);
+  const std::int64_t start = r.t_ms;
+  for (int k = 0; k < 2000 && r.nav.active_action() != cas::kNoTerm; ++k) (void)r.cycle(false);
+  EXPECT_EQ(r.nav.active_action(), cas::kNoTerm);
+  EXPECT_GE(r.t_ms - start, stall);
+  EXPECT_LE(r.t_ms - start, stall + 200);
+  EXPECT_EQ(r.nav.stalls(), 1u);
+  const auto msgs = r.to_sequencer();
+  EXPECT_TRUE(contains(msgs, "\"navigation: no progress\"")) << (msgs.empty() ? "" : msgs.back());
+  EXPECT_LE(r.nav.total_reward(), -agents::learning::kPenaltyFailure);  // the give-up is paid for
+
+  r.request_go_to();  // the same go-to again: it runs the full stall time again
+  (void)r.cycle(false);
+  const std::int64_t again = r.t_ms;
+  ASSERT_NE(r.nav.active_unit(), nullptr);
+  for (int k = 0; k < 2000 && r.nav.active_action() != cas::kNoTerm; ++k) (void)r.cycle(false);
+  EXPECT_GE(r.t_ms - again, stall);
+  EXPECT_EQ(r.nav.stalls(), 2u);
+}
+
+// Progress restarts the clock: a chair that moves, slowly, is not stalled.
+TEST(NavAgent, SlowProgressIsNotAStall) {
+  Rig r;
+  r.request_go_to();
+  (void)r.cycle(false);
+  for (int k = 0; k < 1200 && r.nav.active_action() != cas::kNoTerm; ++k) {
+    (void)r.cycle(false);
+    if (k % 200 == 199) r.pose.x_m += 0.3;  // 0.3 m every 10 s (the stall time is longer)
+  }
+  EXPECT_NE(r.nav.active_action(), cas::kNoTerm);
+  EXPECT_EQ(r.nav.stalls(), 0u);
 }
 
 TEST(NavAgent, PlannedPathIsFollowedAndDetoursAroundANewObstacle) {

@@ -78,6 +78,12 @@ class NavFactors {
 
   // New subgoal: the local-minimum clock restarts.
   void new_goal(const Point2& goal, std::int64_t now_ms) noexcept;
+  // A new request for the same subgoal: the progress clock restarts too.
+  void restart_progress(std::int64_t now_ms) noexcept;
+  // How long the chair has made no progress_m of progress (0 without a goal).
+  [[nodiscard]] std::int64_t no_progress_ms(std::int64_t now_ms) const noexcept {
+    return have_goal_ ? now_ms - best_ms_ : 0;
+  }
   // `target`: the point the chair is heading for (lookahead or goal), world frame.
   // `person_alerts`: the Sentry's running count of alerts the person raised.
   // `remaining_m`: what is left of the route to the goal (negative: the

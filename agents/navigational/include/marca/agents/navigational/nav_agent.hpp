@@ -45,6 +45,12 @@ struct NavConfig {
   double reactive_turn_rad_s{0.6};
   std::size_t rejoin_clear_steps{5};
   std::int64_t detour_max_ms{20'000};
+  // The go-to step fails ("navigation: no progress") after this long without
+  // the local-minimum factor's progress (0.2 m along the route), whichever
+  // units drove meanwhile: a reselection restarts a unit's own give-up
+  // clock, so without it a chair switching units in front of a person who
+  // waits for it would dither until the mission's time runs out. 0: off.
+  std::int64_t stall_fail_ms{25'000};
   // Human unit: joystick -> (v, omega) scaling, and the prompt's timeout.
   double human_v_max_mps{0.8};
   double human_omega_max_rad_s{1.0};
@@ -62,6 +68,9 @@ struct NavShared {
   std::int64_t now_ms{0};
   NavTwist out{};
   bool goal_set{false};
+  // `goal` is the running go-to's: a robotic unit of this request set it (a
+  // person guiding to a place's words alone has none; the stall clock needs one).
+  bool goal_is_current{false};
   Point2 goal{};
   Point2 target{};  // what the factors look toward
   std::array<Point2, kMaxWaypoints> planned{};
@@ -208,6 +217,8 @@ class NavigationalAgent final : public cas::CasAgent {
   void note_sentry_stop(bool stopped) noexcept { sentry_stop_ = stopped; }
   // Sum of the reward (docs/learning.md) over every decision period so far.
   [[nodiscard]] double total_reward() const noexcept { return total_reward_; }
+  // Go-to steps failed by NavConfig::stall_fail_ms.
+  [[nodiscard]] std::uint32_t stalls() const noexcept { return stalls_; }
 
  protected:
   [[nodiscard]] double step_reward() noexcept override;
@@ -228,6 +239,8 @@ class NavigationalAgent final : public cas::CasAgent {
   std::int64_t last_cycle_ms_{0};
   bool sentry_stop_{false};
   bool last_sentry_stop_{false};  // the reward pays a stop at its onset
+  bool was_navigating_{false};    // last cycle ran a go-to unit (the stall clock's start)
+  std::uint32_t stalls_{0};
   cas::RuleSelector selector_{cas::SelectorRule{&cas::intuitive_navigation_rule}};
 };
 
