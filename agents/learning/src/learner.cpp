@@ -86,6 +86,7 @@ TabularLearner::TabularLearner(Algorithm algorithm, std::size_t table_count,
 
 void TabularLearner::install_default() noexcept {
   for (Table& t : tables_) t.clear();
+  for (auto& row : spread_) row.fill(Spread{});
   if (cfg_.prior != nullptr) {
     for (std::size_t s = 0; s < space_.size(); ++s) {
       const cas::SelectorState st = space_.decode(s);
@@ -288,7 +289,30 @@ void TabularLearner::learn_action(std::size_t state, std::size_t action, double 
     ++counters_.frozen_rewards;
     return;
   }
-  learn(state, action, reward, next, std::clamp(discount, 0.0, 1.0));
+  const double d = std::clamp(discount, 0.0, 1.0);
+  if (cfg_.spread_pessimism > 0.0) note_target(state, action, reward + d * max_q(tables_[0], next));
+  learn(state, action, reward, next, d);
+}
+
+void TabularLearner::note_target(std::size_t state, std::size_t action, double target) noexcept {
+  if (!std::isfinite(target)) return;
+  Spread& p = spread_[state][action];
+  if (p.n == UINT32_MAX) return;
+  ++p.n;
+  const double delta = target - p.mean;
+  p.mean += delta / static_cast<double>(p.n);
+  p.m2 += delta * (target - p.mean);
+}
+
+double TabularLearner::target_sd(std::size_t state, std::size_t action) const noexcept {
+  const double w = std::max(0.0, cfg_.spread_prior_weight);
+  if (state >= kMaxStates || action >= kMaxActions) return cfg_.spread_prior_sd;
+  const Spread& p = spread_[state][action];
+  const double n = static_cast<double>(p.n);
+  const double denom = w + (n > 1.0 ? n - 1.0 : 0.0);
+  if (!(denom > 0.0)) return cfg_.spread_prior_sd;
+  const double var = (w * cfg_.spread_prior_sd * cfg_.spread_prior_sd + (n > 1.0 ? p.m2 : 0.0)) / denom;
+  return std::sqrt(std::max(0.0, var));
 }
 
 void TabularLearner::end_episode() noexcept {
@@ -316,9 +340,11 @@ double TabularLearner::value(std::size_t state, std::size_t action) const noexce
 }
 
 double TabularLearner::greedy_score(std::size_t state, std::size_t action) const noexcept {
-  const double v = value(state, action);
-  if (!(cfg_.pessimism > 0.0)) return v;
-  return v - cfg_.pessimism / std::sqrt(1.0 + static_cast<double>(visits(state, action)));
+  double v = value(state, action);
+  const double root_n = std::sqrt(1.0 + static_cast<double>(visits(state, action)));
+  if (cfg_.pessimism > 0.0) v -= cfg_.pessimism / root_n;
+  if (cfg_.spread_pessimism > 0.0) v -= cfg_.spread_pessimism * target_sd(state, action) / root_n;
+  return v;
 }
 
 std::uint8_t TabularLearner::best_action(std::size_t state) const noexcept {

@@ -19,6 +19,9 @@ LearnerConfig nav_learner_config() noexcept {
   LearnerConfig c{};
   c.prior = &nav_intuitive_prior;
   c.pessimism = kNavPessimism;
+  c.spread_pessimism = kNavSpreadPessimism;
+  c.spread_prior_sd = kNavSpreadPriorSd;
+  c.spread_prior_weight = kNavSpreadPriorWeight;
   c.hold_max_rewards = kNavHoldMaxRewards;
   c.discount_per_decision = true;
   c.epsilon_decay = kNavEpsilonDecay;

@@ -12,8 +12,8 @@ namespace learning = agents::learning;
 
 class LearnerPolicy final : public Policy {
  public:
-  [[nodiscard]] bool init(std::string_view name, std::uint64_t seed) noexcept {
-    learning::LearnerConfig cfg = learning::nav_learner_config();
+  [[nodiscard]] bool init(std::string_view name, std::uint64_t seed, const learning::LearnerConfig& base) noexcept {
+    learning::LearnerConfig cfg = base;
     cfg.seed = mix_seed(seed, 0, 0x4c524e52ULL);  // independent of the variants' streams
     return slot_.emplace(name, cfg);
   }
@@ -44,9 +44,14 @@ class RulePolicy final : public Policy {
 }  // namespace
 
 std::unique_ptr<Policy> make_policy(std::string_view name, std::uint64_t seed, std::string& error) {
+  return make_policy_with(name, seed, learning::nav_learner_config(), error);
+}
+
+std::unique_ptr<Policy> make_policy_with(std::string_view name, std::uint64_t seed,
+                                         const learning::LearnerConfig& base, std::string& error) {
   if (name == "intuitive") return std::make_unique<RulePolicy>();
   auto p = std::make_unique<LearnerPolicy>();
-  if (!p->init(name, seed)) {
+  if (!p->init(name, seed, base)) {
     error = "unknown policy \"" + std::string(name) + "\" (known: q-learning, intuitive, sarsa, double-q, ucb)";
     return nullptr;
   }

@@ -541,5 +541,45 @@ TEST(Pessimism, ThinEvidenceDoesNotWinTheGreedyChoice) {
   EXPECT_EQ(plain.best_action(s), 2U);
 }
 
+// Spread-aware pessimism: a lead from a few scattered returns is within their
+// standard error and does not win; the same lead from steady returns does.
+// The estimate starts at the prior spread and moves to the sample's.
+TEST(Pessimism, ALeadWithinTheSpreadOfItsReturnsDoesNotWin) {
+  LearnerConfig c;
+  c.prior = nullptr;
+  c.gamma = 0.0;  // targets = rewards
+  c.omega = 1.0;  // alpha = 1 / (1 + n): Q = the sample mean
+  c.spread_pessimism = 1.0;
+  c.spread_prior_sd = 100.0;
+  c.spread_prior_weight = 2.0;
+  static QLearning l(c, kNavStateSpace, kNavActions);
+  l.reset();
+  const std::size_t s = 5;
+  EXPECT_DOUBLE_EQ(l.target_sd(s, 0), 100.0);  // nothing seen: the prior spread
+  for (int k = 0; k < 200; ++k) l.learn_action(s, 1, k % 2 == 0 ? 90.0 : 110.0, s);  // deliberative: 100 +- 10
+  EXPECT_NEAR(l.target_sd(s, 1), std::sqrt((2.0 * 100.0 * 100.0 + 200.0 * 100.0) / 201.0), 1e-9);  // ~14
+  // Human: four returns averaging about 160, scattered from -100 to 400.
+  for (double r : {400.0, -100.0, 390.0, -50.0}) l.learn_action(s, 0, r, s);
+  EXPECT_NEAR(l.q(s, 0), 160.0, 1e-9);
+  EXPECT_NEAR(l.q(s, 1), 100.0, 1e-9);
+  EXPECT_GT(l.target_sd(s, 0), 200.0);
+  EXPECT_EQ(l.best_action(s), 1U);  // 160 - 220/sqrt(5) = 62 < 100 - 14/sqrt(201) = 99
+  // Reactive: four steady returns of 160 win: 160 - 63/sqrt(5) = 132 (the
+  // prior's weight keeps the spread at 63, not 0).
+  for (int k = 0; k < 4; ++k) l.learn_action(s, 2, 160.0, s);
+  EXPECT_LT(l.target_sd(s, 2), 100.0);
+  EXPECT_EQ(l.best_action(s), 2U);
+  // Off: the scattered lead wins at once.
+  c.spread_pessimism = 0.0;
+  static QLearning plain(c, kNavStateSpace, kNavActions);
+  plain.reset();
+  for (int k = 0; k < 200; ++k) plain.learn_action(s, 1, k % 2 == 0 ? 90.0 : 110.0, s);
+  for (double r : {400.0, -100.0, 390.0, -50.0}) plain.learn_action(s, 0, r, s);
+  EXPECT_EQ(plain.best_action(s), 0U);
+  // A reset (and a load) starts the statistics afresh.
+  l.reset();
+  EXPECT_DOUBLE_EQ(l.target_sd(s, 1), 100.0);
+}
+
 }  // namespace
 }  // namespace marca::agents::learning

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "fake_runner.hpp"
+#include "marca/agents/learning/nav.hpp"
 #include "marca/experiment/app.hpp"
 #include "marca/experiment/experiment.hpp"
 
@@ -259,7 +260,19 @@ TEST(ExperimentResults, ChecksReadTheNumbers) {
   c.policies = {"q-learning", "intuitive"};
   // The fake's energy-dependent states are the critical-obstacle pair.
   c.fig7_states = {NavState{0, 0, 1, 2, 2}, NavState{0, 0, 1, 0, 2}};
-  const json r = results_of({run_one(c)});
+  // The spread prior is in the task's reward unit: the fake pays 0..9 a
+  // decision, the simulator hundreds. With the simulator's 100 the learner
+  // would never leave the rule here (the test checks the checks, not that).
+  testing::FakeRunner runner;
+  ShardFile shard;
+  std::string err;
+  const PolicyFactory factory = [](std::string_view name, std::uint64_t seed, std::string& e) {
+    agents::learning::LearnerConfig lc = agents::learning::nav_learner_config();
+    lc.spread_prior_sd = 3.0;
+    return make_policy_with(name, seed, lc, e);
+  };
+  ASSERT_TRUE(run_shard(c, runner, factory, {}, shard, err)) << err;
+  const json r = results_of({shard});
   std::map<std::string, bool> pass;
   for (const json& k : r["comparison"]["checks"]) pass[k["name"]] = k["pass"];
   EXPECT_TRUE(pass.at("at least 30 seeds"));

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "marca/agents/cas/selector.hpp"
+#include "marca/agents/learning/learner.hpp"
 
 namespace marca::experiment {
 
@@ -34,6 +35,12 @@ class Policy {
 // Navigational defaults and the seed mixed into the learner's PRNG) or
 // "intuitive". Null with `error` for another name.
 [[nodiscard]] std::unique_ptr<Policy> make_policy(std::string_view name, std::uint64_t seed, std::string& error);
+// The same with the learners' configuration from `base` (its seed is
+// replaced by the mixed one): for a task whose reward has another scale than
+// the Navigational Agent's (the spread prior is in reward units).
+[[nodiscard]] std::unique_ptr<Policy> make_policy_with(std::string_view name, std::uint64_t seed,
+                                                       const agents::learning::LearnerConfig& base,
+                                                       std::string& error);
 
 using PolicyFactory =
     std::function<std::unique_ptr<Policy>(std::string_view name, std::uint64_t seed, std::string& error)>;

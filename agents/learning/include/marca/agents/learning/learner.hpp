@@ -62,6 +62,18 @@ struct LearnerConfig {
   // few samples must beat a well-sampled one by more than its uncertainty
   // before the greedy policy takes it. 0: plain argmax. Reward units.
   double pessimism{0.0};
+  // Spread-aware pessimism (Q-learning, SARSA, Double Q): the greedy score
+  // also subtracts spread_pessimism * sd(s,a) / sqrt(1 + n(s,a)), where sd is
+  // the spread of the pair's update targets (reward + discount * max Q(next))
+  // shrunk toward spread_prior_sd with the weight of spread_prior_weight
+  // samples. A unit whose few returns were lucky, in a state where returns
+  // scatter by hundreds, must then beat a well-known one by its standard
+  // error before the greedy policy takes it: a lower confidence bound. The
+  // statistics live in memory only (a loaded table starts them afresh at
+  // the prior spread). 0: off. Reward units (spread_prior_sd).
+  double spread_pessimism{0.0};
+  double spread_prior_sd{100.0};
+  double spread_prior_weight{2.0};
   // Decision holding (a semi-Markov decision per stretch of unchanged state):
   // while the encoded state stays the same, select() keeps the unit it chose
   // (reason "hold": no exploration draw) and reward() sums the periods'
@@ -163,8 +175,10 @@ class TabularLearner : public cas::SmartSelector {
   [[nodiscard]] double q(std::size_t state, std::size_t action) const noexcept;
   // Updates of the pair (Double Q: both tables together).
   [[nodiscard]] std::uint32_t visits(std::size_t state, std::size_t action) const noexcept;
-  // What the greedy choice compares: q() less the pessimism term.
+  // What the greedy choice compares: q() less the pessimism terms.
   [[nodiscard]] double greedy_score(std::size_t state, std::size_t action) const noexcept;
+  // The spread estimate of spread_pessimism (prior-shrunk sd of the targets).
+  [[nodiscard]] double target_sd(std::size_t state, std::size_t action) const noexcept;
   // Greedy action over all actions; ties: the lowest index.
   [[nodiscard]] std::uint8_t best_action(std::size_t state) const noexcept;
   // The learning rate the pair's next update uses (table 0).
@@ -245,6 +259,14 @@ class TabularLearner : public cas::SmartSelector {
     std::size_t next{0};
   };
   Open open_{};
+  // Welford statistics of each pair's update targets (spread_pessimism).
+  struct Spread {
+    std::uint32_t n{0};
+    double mean{0.0};
+    double m2{0.0};
+  };
+  std::array<std::array<Spread, kMaxActions>, kMaxStates> spread_{};
+  void note_target(std::size_t state, std::size_t action, double target) noexcept;
 
   Algorithm algorithm_;
   std::size_t table_count_;

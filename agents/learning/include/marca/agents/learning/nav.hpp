@@ -33,6 +33,12 @@ inline constexpr double kNavPriorOtherQ = -10.0;
 // The greedy choice's pessimism (LearnerConfig::pessimism), in the unit of a
 // held decision's return (tens to hundreds with decision holding).
 inline constexpr double kNavPessimism = 5.0;
+// Spread-aware pessimism (LearnerConfig::spread_pessimism): one standard
+// error of the pair's held returns, the spread starting at 100 (the scale of
+// an evaluation episode's sd is 200-300) with the weight of two samples.
+inline constexpr double kNavSpreadPessimism = 1.0;
+inline constexpr double kNavSpreadPriorSd = 100.0;
+inline constexpr double kNavSpreadPriorWeight = 2.0;
 // Decision holding (LearnerConfig::hold_max_rewards, discount_per_decision):
 // a choice holds while the state is unchanged, for up to 120 reselection
 // periods (60 s), and gamma discounts per decision (docs/learning.md).
@@ -45,7 +51,8 @@ inline constexpr double kNavEpsilonDecay = 0.99;
 
 // Defaults for the Navigational Agent (docs/learning.md): gamma 0.9 per
 // decision with decision holding, omega 0.8, epsilon 0.3 -> 0.02 by 0.99
-// per decision, the intuitive prior, the pessimistic greedy choice.
+// per decision, the intuitive prior, the pessimistic greedy choice (fixed
+// and spread-aware).
 [[nodiscard]] LearnerConfig nav_learner_config() noexcept;
 
 }  // namespace marca::agents::learning
