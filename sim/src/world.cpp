@@ -104,6 +104,13 @@ struct PersonBody {
   bool touching{false};
   double walked_m{0.0};   // along the path (a yielding person may have waited)
   double last_t_s{-1.0};
+  double waited_s{0.0};   // how long a yielding person has stood for the chair
+  double offset_m{0.0};   // to the left of the path (a person who stepped aside)
+  // A yielding person: walks; stands aside for the chair; walks back to
+  // where there is room to (a narrow corridor).
+  enum class Mode : std::uint8_t { kWalk, kAside, kRetreat };
+  Mode mode{Mode::kWalk};
+  double aside_target_m{0.0};
 };
 
 struct World::Impl {
@@ -400,29 +407,160 @@ Point2 point_at(const PersonBody& p, double s) {
   const double f = seg > 0.0 ? std::clamp((s - p.cumulative_m[k - 1]) / seg, 0.0, 1.0) : 0.0;
   return {path[k - 1].x_m + f * (path[k].x_m - path[k - 1].x_m), path[k - 1].y_m + f * (path[k].y_m - path[k - 1].y_m)};
 }
+
+// The unit normal to the left of the path's segment at `s` ({0, 0} for a
+// path without length).
+Point2 left_normal_at(const PersonBody& p, double s) {
+  const auto& path = p.script.path;
+  if (path.size() < 2) return {};
+  std::size_t k = 1;
+  while (k + 1 < p.cumulative_m.size() && p.cumulative_m[k] < s) ++k;
+  const double dx = path[k].x_m - path[k - 1].x_m;
+  const double dy = path[k].y_m - path[k - 1].y_m;
+  const double len = std::hypot(dx, dy);
+  if (!(len > 0.0)) return {};
+  return {-dy / len, dx / len};
+}
+
+Point2 offset_point(Point2 base, Point2 n, double o) { return {base.x_m + o * n.x_m, base.y_m + o * n.y_m}; }
+double dist(Point2 a, double bx, double by) { return std::hypot(a.x_m - bx, a.y_m - by); }
+
+// A yielding person who has stood this long for the chair steps aside, as
+// far as the walls allow (up to kStepAsideMaxM), at kStepAsideMps; once the
+// chair is well clear they drift back onto their path.
+constexpr double kStepAsidePatienceS = 2.0;
+constexpr double kStepAsideMaxM = 1.0;
+// Less room than this beside the path (a narrow corridor: the chair cannot
+// pass): the person walks back along their path to where there is this much
+// (a doorway, a junction) and steps aside there.
+constexpr double kRoomToPassM = 0.7;
+// Standing aside ends when the chair is this far away, or after this long.
+constexpr double kAsideReleaseM = 8.0;
+constexpr double kAsideMaxS = 30.0;
+constexpr double kStepAsideMps = 0.5;
+constexpr double kWallMarginM = 0.05;
+// The chair as a circle for the people: centre 0.25 m ahead of the axle, radius 0.65 m.
+constexpr double kChairAheadM = 0.25;
+constexpr double kChairRadiusM = 0.65;
+constexpr double kYieldGapM = 0.3;    // a yielding person keeps this from the chair circle
+constexpr double kNeverCloserM = 0.05;  // stepping aside never brings them closer than this
 }  // namespace
 
 void World::update_people(double t_s) {
-  for (auto& p : impl_->people) {
-    const auto& path = p.script.path;
+  Impl& m = *impl_;
+  const bool have_chair = m.chassis != nullptr;
+  double cx = 0.0;
+  double cy = 0.0;
+  if (have_chair) {
+    const dReal* cp = dBodyGetPosition(m.chassis);
+    const dReal* cr = dBodyGetRotation(m.chassis);
+    cx = cp[0] + kChairAheadM * cr[0];
+    cy = cp[1] + kChairAheadM * cr[4];
+  }
+  for (auto& p : m.people) {
     const double total = p.cumulative_m.back();
     double s = t_s < p.script.start_s ? 0.0 : (t_s - p.script.start_s) * p.script.speed_mps;
+    const double dt = p.last_t_s < 0.0 ? 0.0 : std::max(0.0, t_s - p.last_t_s);
     if (p.script.yields) {
-      // Integrate the walk and hold it while the next step would come within
-      // 0.3 m of the chair's footprint (approximated by a circle around its
-      // centre, 0.25 m ahead of the axle, radius 0.65 m).
-      const double dt = p.last_t_s < 0.0 ? 0.0 : std::max(0.0, t_s - p.last_t_s);
       p.last_t_s = t_s;
-      double next = t_s < p.script.start_s ? 0.0 : p.walked_m + dt * p.script.speed_mps;
-      if (next > 0.0 && impl_->chassis != nullptr) {
-        const dReal* cp = dBodyGetPosition(impl_->chassis);
-        const dReal* cr = dBodyGetRotation(impl_->chassis);
-        const double cx = cp[0] + 0.25 * cr[0];
-        const double cy = cp[1] + 0.25 * cr[4];
-        const Point2 ahead = point_at(p, std::min(next, total));
-        const double d_next = std::hypot(ahead.x_m - cx, ahead.y_m - cy);
-        const double d_now = std::hypot(p.position.x_m - cx, p.position.y_m - cy);
-        if (d_next < 0.65 + p.script.radius_m + 0.3 && d_next < d_now) next = p.walked_m;
+      const double keep = kChairRadiusM + p.script.radius_m + kYieldGapM;
+      // The room beside the path at `at` on one side (+1 left, -1 right).
+      auto room = [&](double at, double side) {
+        if (distance_.empty()) return 0.0;
+        const Point2 b = point_at(p, at);
+        const Point2 nn = left_normal_at(p, at);
+        double free = 0.0;
+        for (int k = 1; k <= 10; ++k) {  // 0.1 m steps up to kStepAsideMaxM
+          const double o = kStepAsideMaxM * k / 10.0;
+          if (distance_.clearance_m(offset_point(b, nn, side * o)) < p.script.radius_m + kWallMarginM) break;
+          free = o;
+        }
+        return free;
+      };
+      // The side of the path away from the chair at `at`.
+      auto away_side = [&](double at) {
+        const Point2 b = point_at(p, at);
+        const Point2 nn = left_normal_at(p, at);
+        return (cx - b.x_m) * nn.x_m + (cy - b.y_m) * nn.y_m > 0.0 ? -1.0 : 1.0;
+      };
+      const bool started = t_s >= p.script.start_s;
+      double next = p.walked_m;
+      if (!have_chair) p.mode = PersonBody::Mode::kWalk;
+      switch (p.mode) {
+        case PersonBody::Mode::kWalk: {
+          // Walk on, but hold while the next step would come within
+          // kYieldGapM of the chair circle and closer to it than now.
+          next = started ? p.walked_m + dt * p.script.speed_mps : 0.0;
+          bool held = false;
+          if (next > 0.0 && have_chair) {
+            const double at = std::min(next, total);
+            const Point2 ahead = offset_point(point_at(p, at), left_normal_at(p, at), p.offset_m);
+            const double d_next = dist(ahead, cx, cy);
+            if (d_next < keep && d_next < dist(p.position, cx, cy)) {
+              next = p.walked_m;
+              held = true;
+            }
+          }
+          p.waited_s = held ? p.waited_s + dt : 0.0;
+          if (held && p.waited_s >= kStepAsidePatienceS && !distance_.empty()) {
+            const double side = away_side(next);
+            const double free = room(next, side);
+            if (free >= kRoomToPassM || std::fabs(p.offset_m) > 1e-9) {
+              p.mode = PersonBody::Mode::kAside;
+              p.aside_target_m = side * free;
+            } else {
+              p.mode = PersonBody::Mode::kRetreat;  // no room here: back to where there is
+            }
+            p.waited_s = 0.0;
+          }
+          break;
+        }
+        case PersonBody::Mode::kRetreat: {
+          next = std::max(0.0, p.walked_m - dt * p.script.speed_mps);
+          const double side = away_side(next);
+          const double free = room(next, side);
+          if (free >= kRoomToPassM || next <= 0.0) {
+            p.mode = PersonBody::Mode::kAside;
+            p.aside_target_m = side * free;
+            p.waited_s = 0.0;
+          }
+          break;
+        }
+        case PersonBody::Mode::kAside: {
+          // Stand aside until the chair has gone by (its centre behind the
+          // person along their way), has gone elsewhere, or kAsideMaxS.
+          p.waited_s += dt;
+          const Point2 base = point_at(p, std::min(p.walked_m, total));
+          const Point2 n = left_normal_at(p, std::min(p.walked_m, total));
+          const Point2 along{n.y_m, -n.x_m};
+          const double ahead = (cx - base.x_m) * along.x_m + (cy - base.y_m) * along.y_m;
+          if (ahead < -keep || dist(base, cx, cy) > kAsideReleaseM || p.waited_s > kAsideMaxS) {
+            p.mode = PersonBody::Mode::kWalk;
+            p.waited_s = 0.0;
+          }
+          break;
+        }
+      }
+      // Across the path: toward the side chosen while aside; back onto the
+      // path once the chair is well clear; never into the chair or a wall.
+      const double here = std::min(next, total);
+      const Point2 base = point_at(p, here);
+      const Point2 n = left_normal_at(p, here);
+      double target = p.offset_m;
+      if (p.mode == PersonBody::Mode::kAside) {
+        target = p.aside_target_m;
+      } else if (p.mode == PersonBody::Mode::kWalk && (!have_chair || dist(base, cx, cy) > keep + 1.0)) {
+        target = 0.0;
+      }
+      const double step = std::clamp(target - p.offset_m, -kStepAsideMps * dt, kStepAsideMps * dt);
+      if (step != 0.0) {
+        const Point2 moved = offset_point(base, n, p.offset_m + step);
+        const double d_moved = dist(moved, cx, cy);
+        const bool into_chair = have_chair && d_moved < kChairRadiusM + p.script.radius_m + kNeverCloserM &&
+                                d_moved < dist(p.position, cx, cy);
+        const bool into_wall = !distance_.empty() && std::fabs(p.offset_m + step) > std::fabs(p.offset_m) &&
+                               distance_.clearance_m(moved) < p.script.radius_m + kWallMarginM;
+        if (!into_chair && !into_wall) p.offset_m += step;
       }
       p.walked_m = next;
       s = next;
@@ -436,19 +574,17 @@ void World::update_people(double t_s) {
         moving = false;
       }
     }
-    std::size_t k = 1;
-    while (k + 1 < p.cumulative_m.size() && p.cumulative_m[k] < s) ++k;
-    Point2 pos = path.front();
+    const Point2 n = left_normal_at(p, s);
+    const Point2 pos = offset_point(point_at(p, s), n, p.offset_m);
     double vx = 0.0;
     double vy = 0.0;
-    if (path.size() > 1) {
-      const double seg = p.cumulative_m[k] - p.cumulative_m[k - 1];
-      const double f = seg > 0.0 ? (s - p.cumulative_m[k - 1]) / seg : 0.0;
-      pos = {path[k - 1].x_m + f * (path[k].x_m - path[k - 1].x_m), path[k - 1].y_m + f * (path[k].y_m - path[k - 1].y_m)};
-      if (moving && seg > 0.0) {
-        vx = (path[k].x_m - path[k - 1].x_m) / seg * p.script.speed_mps;
-        vy = (path[k].y_m - path[k - 1].y_m) / seg * p.script.speed_mps;
-      }
+    if (moving && p.script.path.size() > 1) {
+      vx = n.y_m * p.script.speed_mps;  // along the path: the left normal turned back right
+      vy = -n.x_m * p.script.speed_mps;
+    }
+    if (dt > 0.0 && p.script.yields) {  // what the person really did this step (waited, stepped aside)
+      vx = (pos.x_m - p.position.x_m) / dt;
+      vy = (pos.y_m - p.position.y_m) / dt;
     }
     p.position = pos;
     dBodySetPosition(p.body, pos.x_m, pos.y_m, 0.85);

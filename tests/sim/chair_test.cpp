@@ -260,6 +260,78 @@ TEST(Chair, PeopleFollowTheirScript) {
   EXPECT_NEAR(w.person_positions()[0].y_m, 3.0, 1e-3);
 }
 
+// A yielding person who meets the chair stands, then steps aside on the side
+// away from it; once the chair has gone by they walk on, back on their path.
+TEST(People, AYieldingPersonStandsThenStepsAsideAndWalksOnOnceThePathIsClear) {
+  const Map m = test::box_room(10, 4);
+  World w(m, nullptr);
+  w.set_chair_pose({5, 1.7, 0});  // the chair circle's centre at (5.25, 1.7), below the path
+  PersonScript p;
+  p.name = "walker";
+  p.yields = true;
+  p.speed_mps = 1.0;
+  p.radius_m = 0.25;
+  p.path = {{9.0, 2.3}, {1.0, 2.3}};
+  w.add_person(p);
+  run(w, 3.6);  // reaches the yield distance (1.2 m from the circle's centre) at about 2.3 s
+  const Point2 stood = w.person_positions()[0];
+  EXPECT_NEAR(std::hypot(stood.x_m - 5.25, stood.y_m - 1.7), 1.2, 0.05);
+  EXPECT_NEAR(stood.y_m, 2.3, 1e-6);  // not yet 2 s of waiting
+  run(w, 3.0);
+  const Point2 aside = w.person_positions()[0];
+  EXPECT_NEAR(aside.x_m, stood.x_m, 1e-6);  // stands ...
+  EXPECT_GT(aside.y_m, 2.3 + 0.9);          // ... aside, away from the chair (up to 1 m, walls allowing)
+  EXPECT_LT(aside.y_m, 4.0 - 0.25);
+  // The chair goes by (placed behind them): they walk on and return to the path.
+  w.set_chair_pose({8.5, 1.0, 0});
+  run(w, 8.0);
+  const Point2 end = w.person_positions()[0];
+  EXPECT_LT(end.x_m, 2.0);
+  EXPECT_NEAR(end.y_m, 2.3, 1e-6);
+  EXPECT_TRUE(w.collisions().empty());
+}
+
+// In a corridor too narrow to pass, the person walks back to where there is
+// room (a niche, like a doorway) and steps into it; they never touch the chair.
+TEST(People, InANarrowCorridorTheyWalkBackToRoomAndStepInThere) {
+  Map m = test::box_room(12, 4);
+  // A 1.4 m corridor (y 1.3 .. 2.7) with a niche above it at x 8 .. 9.
+  for (int y = 0; y < m.grid.height(); ++y) {
+    for (int x = 0; x < m.grid.width(); ++x) {
+      const double xm = m.info.origin.x_m + (x + 0.5) * m.info.resolution_m;
+      const double ym = m.info.origin.y_m + (y + 0.5) * m.info.resolution_m;
+      const bool niche = xm > 8.0 && xm < 9.0 && ym > 2.7;
+      if ((ym < 1.3 || ym > 2.7) && !niche) m.grid.set(x, y, CellClass::kOccupied, 100);
+    }
+  }
+  World w(m, nullptr);
+  w.set_chair_pose({4, 1.9, 0});
+  PersonScript p;
+  p.name = "walker";
+  p.yields = true;
+  p.speed_mps = 1.0;
+  p.radius_m = 0.25;
+  p.path = {{11.0, 2.1}, {1.0, 2.1}};
+  w.add_person(p);
+  double closest = 1e9;
+  double max_y = 0.0;
+  double x_at_max_y = 0.0;
+  for (int k = 0; k < 200; ++k) {  // 20 s
+    run(w, 0.1);
+    const Point2 q = w.person_positions()[0];
+    closest = std::min(closest, std::hypot(q.x_m - 4.25, q.y_m - 1.9));
+    if (q.y_m > max_y) {
+      max_y = q.y_m;
+      x_at_max_y = q.x_m;
+    }
+  }
+  EXPECT_GT(max_y, 2.1 + 0.6);  // into the niche
+  EXPECT_GT(x_at_max_y, 8.0);
+  EXPECT_LT(x_at_max_y, 9.0);
+  EXPECT_GE(closest, 0.65 + 0.25 + 0.3 - 0.05);  // held at the yield distance, never nearer
+  EXPECT_TRUE(w.collisions().empty());
+}
+
 std::vector<Pose2> trajectory() {
   const auto map = load_map(test::kSimDir + "/worlds/lab/lab.yaml");
   EXPECT_TRUE(map.ok());

@@ -226,12 +226,16 @@ TEST(SimRunnerScenario, NoUnitAloneEverHitsAnything) {
   }
 }
 
-TEST(SimRunnerScenario, PersonCrossingIsNeverHit) {
+TEST(SimRunnerScenario, PersonCrossingIsNeverHitAndArrives) {
   // The walkers keep their scripts (they wait for the chair rather than walk
-  // through it); the chair must never touch them or a wall meanwhile.
+  // through it); the chair must never touch them or a wall meanwhile. The
+  // oncoming walker meets the chair in corridor-1, too narrow to pass: they
+  // walk back to the next doorway and step into it, and the chair goes by.
+  // Before people stepped aside both waited until the go-to gave up.
   const nlohmann::json s = run_shipped("person_crossing");
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
   EXPECT_TRUE(s["agents"]["healthy"].get<bool>());
+  EXPECT_TRUE(s["arrived"].get<bool>()) << s["stop_reason"];
 }
 
 TEST(SimRunnerScenario, CriticalBatteryMidMissionStopsAndBlocks) {
