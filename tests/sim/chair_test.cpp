@@ -260,19 +260,24 @@ TEST(Chair, PeopleFollowTheirScript) {
   EXPECT_NEAR(w.person_positions()[0].y_m, 3.0, 1e-3);
 }
 
+// A walker of 0.25 m at 1 m/s who gives way to the chair, from t = 0.
+PersonScript yielding_walker(std::vector<Point2> path) {
+  PersonScript p;
+  p.name = "walker";
+  p.yields = true;
+  p.speed_mps = 1.0;
+  p.radius_m = 0.25;
+  p.path = std::move(path);
+  return p;
+}
+
 // A yielding person who meets the chair stands, then steps aside on the side
 // away from it; once the chair has gone by they walk on, back on their path.
 TEST(People, AYieldingPersonStandsThenStepsAsideAndWalksOnOnceThePathIsClear) {
   const Map m = test::box_room(10, 4);
   World w(m, nullptr);
   w.set_chair_pose({5, 1.7, 0});  // the chair circle's centre at (5.25, 1.7), below the path
-  PersonScript p;
-  p.name = "walker";
-  p.yields = true;
-  p.speed_mps = 1.0;
-  p.radius_m = 0.25;
-  p.path = {{9.0, 2.3}, {1.0, 2.3}};
-  w.add_person(p);
+  w.add_person(yielding_walker({{9.0, 2.3}, {1.0, 2.3}}));
   run(w, 3.6);  // reaches the yield distance (1.2 m from the circle's centre) at about 2.3 s
   const Point2 stood = w.person_positions()[0];
   EXPECT_NEAR(std::hypot(stood.x_m - 5.25, stood.y_m - 1.7), 1.2, 0.05);
@@ -306,13 +311,7 @@ TEST(People, InANarrowCorridorTheyWalkBackToRoomAndStepInThere) {
   }
   World w(m, nullptr);
   w.set_chair_pose({4, 1.9, 0});
-  PersonScript p;
-  p.name = "walker";
-  p.yields = true;
-  p.speed_mps = 1.0;
-  p.radius_m = 0.25;
-  p.path = {{11.0, 2.1}, {1.0, 2.1}};
-  w.add_person(p);
+  w.add_person(yielding_walker({{11.0, 2.1}, {1.0, 2.1}}));
   double closest = 1e9;
   double max_y = 0.0;
   double x_at_max_y = 0.0;
