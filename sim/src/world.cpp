@@ -442,8 +442,11 @@ constexpr double kWallMarginM = 0.05;
 // The chair as a circle for the people: centre 0.25 m ahead of the axle, radius 0.65 m.
 constexpr double kChairAheadM = 0.25;
 constexpr double kChairRadiusM = 0.65;
+// ... and what it reaches with its corners (the rear ones are 0.74 m from
+// that centre): sideways and backward steps keep this much more room.
+constexpr double kChairReachM = 0.8;
 constexpr double kYieldGapM = 0.3;    // a yielding person keeps this from the chair circle
-constexpr double kNeverCloserM = 0.05;  // stepping aside never brings them closer than this
+constexpr double kNeverCloserM = 0.15;  // stepping aside never brings them closer than this to the reach
 }  // namespace
 
 void World::update_people(double t_s) {
@@ -505,7 +508,12 @@ void World::update_people(double t_s) {
           if (held && p.waited_s >= kStepAsidePatienceS && !distance_.empty()) {
             const double side = away_side(next);
             const double free = room(next, side);
-            if (free >= kRoomToPassM || std::fabs(p.offset_m) > 1e-9) {
+            if (std::fabs(p.offset_m) > 1e-9) {
+              // Already off the path: further out on this side, never across
+              // the path (that would walk through the chair's way).
+              p.mode = PersonBody::Mode::kAside;
+              p.aside_target_m = side * p.offset_m > 0.0 ? side * std::max(free, std::fabs(p.offset_m)) : p.offset_m;
+            } else if (free >= kRoomToPassM) {
               p.mode = PersonBody::Mode::kAside;
               p.aside_target_m = side * free;
             } else {
@@ -517,6 +525,13 @@ void World::update_people(double t_s) {
         }
         case PersonBody::Mode::kRetreat: {
           next = std::max(0.0, p.walked_m - dt * p.script.speed_mps);
+          {  // a step back that would come nearer the chair (the path bends) waits
+            const Point2 back = offset_point(point_at(p, next), left_normal_at(p, next), p.offset_m);
+            const double d_back = dist(back, cx, cy);
+            if (d_back < kChairReachM + p.script.radius_m + kYieldGapM && d_back < dist(p.position, cx, cy)) {
+              next = p.walked_m;
+            }
+          }
           const double side = away_side(next);
           const double free = room(next, side);
           if (free >= kRoomToPassM || next <= 0.0) {
@@ -556,7 +571,7 @@ void World::update_people(double t_s) {
       if (step != 0.0) {
         const Point2 moved = offset_point(base, n, p.offset_m + step);
         const double d_moved = dist(moved, cx, cy);
-        const bool into_chair = have_chair && d_moved < kChairRadiusM + p.script.radius_m + kNeverCloserM &&
+        const bool into_chair = have_chair && d_moved < kChairReachM + p.script.radius_m + kNeverCloserM &&
                                 d_moved < dist(p.position, cx, cy);
         const bool into_wall = !distance_.empty() && std::fabs(p.offset_m + step) > std::fabs(p.offset_m) &&
                                distance_.clearance_m(moved) < p.script.radius_m + kWallMarginM;
