@@ -296,6 +296,35 @@ TEST(People, AYieldingPersonStandsThenStepsAsideAndWalksOnOnceThePathIsClear) {
   EXPECT_TRUE(w.collisions().empty());
 }
 
+// A person already off their path who is held again, now with the chair on
+// the side they stepped to, stays on that side: crossing the path would walk
+// through the chair's way (it did, into a chair's rear corner, in the
+// experiment).
+TEST(People, APersonAsideNeverCrossesThePathTowardTheOtherSide) {
+  const Map m = test::box_room(10, 4);
+  World w(m, nullptr);
+  w.set_chair_pose({5, 1.7, 0});
+  w.add_person(yielding_walker({{9.0, 2.3}, {1.0, 2.3}}));
+  run(w, 6.6);  // standing aside above the path (y > 3.2), as in the test before
+  ASSERT_GT(w.person_positions()[0].y_m, 3.2);
+  w.set_chair_pose({8.5, 1.0, 0});  // the chair goes by: they walk on, still aside
+  run(w, 0.3);
+  const Point2 on = w.person_positions()[0];
+  ASSERT_LT(on.x_m, 6.45);
+  ASSERT_GT(on.y_m, 3.0);
+  // The chair comes toward them on their side of the path, beside the wall
+  // above it: they are held, and the side away from the chair is now the
+  // other one, across the path.
+  w.set_chair_pose({on.x_m - 1.5, on.y_m + 0.2, 0});
+  double lowest = on.y_m;
+  for (int k = 0; k < 60; ++k) {  // 6 s: held, then aside again
+    run(w, 0.1);
+    lowest = std::min(lowest, w.person_positions()[0].y_m);
+  }
+  EXPECT_GT(lowest, 2.9);  // never back across toward y < 2.3
+  EXPECT_TRUE(w.collisions().empty());
+}
+
 // In a corridor too narrow to pass, the person walks back to where there is
 // room (a niche, like a doorway) and steps into it; they never touch the chair.
 TEST(People, InANarrowCorridorTheyWalkBackToRoomAndStepInThere) {
