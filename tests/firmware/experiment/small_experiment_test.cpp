@@ -16,10 +16,11 @@ namespace marca::experiment {
 namespace {
 
 // DISABLED_: the learned policy does not beat the rule yet. On this small
-// run (2 seeds x (12 + 4) episodes) Q-learning scores 144.0 per evaluation
-// episode against the rule's 156.7 (it was -55.2 against 18.4 before decision
-// holding and the new reward); on the 30-seed run it is 16.6 % below the rule
-// (docs/experiment.md, "Status"). Run it with --gtest_also_run_disabled_tests;
+// run (2 seeds x (12 + 4) episodes) Q-learning scores 402.5 per evaluation
+// episode against the rule's 429.8 (144.0 against 156.7 before the stall
+// time, the spread-aware pessimism and the people who step aside; -55.2
+// against 18.4 before decision holding); on the 30-seed run it is 12.3 %
+// below the rule (docs/experiment.md, "Status"). Run it with --gtest_also_run_disabled_tests;
 // enable it by removing the prefix once it passes on a run that is not chosen
 // for passing.
 TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
