@@ -62,7 +62,8 @@ struct LearnerConfig {
   // few samples must beat a well-sampled one by more than its uncertainty
   // before the greedy policy takes it. 0: plain argmax. Reward units.
   double pessimism{0.0};
-  // Spread-aware pessimism (Q-learning, SARSA, Double Q): the greedy score
+  // Spread-aware pessimism (every greedy choice: Q-learning, SARSA, Double Q,
+  // and UCB1's frozen one; UCB1 explores by its index): the greedy score
   // also subtracts spread_pessimism * sd(s,a) / sqrt(1 + n(s,a)), where sd is
   // the spread of the pair's update targets (reward + discount * max Q(next))
   // shrunk toward spread_prior_sd with the weight of spread_prior_weight
