@@ -397,32 +397,30 @@ void World::set_wheel_torque_limit(std::size_t wheel, double nm) {
 }
 
 namespace {
-// The point `s` metres along a person's path (clamped to its ends).
-Point2 point_at(const PersonBody& p, double s) {
+// Where `s` metres along a person's path lies (clamped to its ends) and the
+// unit normal to the left of that segment ({0, 0} for a path without length).
+struct PathFrame {
+  Point2 at{};
+  Point2 left{};
+};
+PathFrame frame_at(const PersonBody& p, double s) {
   const auto& path = p.script.path;
-  if (path.size() < 2) return path.empty() ? Point2{} : path.front();
+  if (path.size() < 2) return {path.empty() ? Point2{} : path.front(), {}};
   std::size_t k = 1;
   while (k + 1 < p.cumulative_m.size() && p.cumulative_m[k] < s) ++k;
   const double seg = p.cumulative_m[k] - p.cumulative_m[k - 1];
   const double f = seg > 0.0 ? std::clamp((s - p.cumulative_m[k - 1]) / seg, 0.0, 1.0) : 0.0;
-  return {path[k - 1].x_m + f * (path[k].x_m - path[k - 1].x_m), path[k - 1].y_m + f * (path[k].y_m - path[k - 1].y_m)};
-}
-
-// The unit normal to the left of the path's segment at `s` ({0, 0} for a
-// path without length).
-Point2 left_normal_at(const PersonBody& p, double s) {
-  const auto& path = p.script.path;
-  if (path.size() < 2) return {};
-  std::size_t k = 1;
-  while (k + 1 < p.cumulative_m.size() && p.cumulative_m[k] < s) ++k;
   const double dx = path[k].x_m - path[k - 1].x_m;
   const double dy = path[k].y_m - path[k - 1].y_m;
   const double len = std::hypot(dx, dy);
-  if (!(len > 0.0)) return {};
-  return {-dy / len, dx / len};
+  PathFrame out;
+  out.at = {path[k - 1].x_m + f * dx, path[k - 1].y_m + f * dy};
+  if (len > 0.0) out.left = {-dy / len, dx / len};
+  return out;
 }
 
-Point2 offset_point(Point2 base, Point2 n, double o) { return {base.x_m + o * n.x_m, base.y_m + o * n.y_m}; }
+// The point `o` metres to the left of the path at frame `f` (right: o < 0).
+Point2 offset_point(const PathFrame& f, double o) { return {f.at.x_m + o * f.left.x_m, f.at.y_m + o * f.left.y_m}; }
 double dist(Point2 a, double bx, double by) { return std::hypot(a.x_m - bx, a.y_m - by); }
 
 // A yielding person who has stood this long for the chair steps aside, as
@@ -470,21 +468,25 @@ void World::update_people(double t_s) {
       // The room beside the path at `at` on one side (+1 left, -1 right).
       auto room = [&](double at, double side) {
         if (distance_.empty()) return 0.0;
-        const Point2 b = point_at(p, at);
-        const Point2 nn = left_normal_at(p, at);
+        const PathFrame f = frame_at(p, at);
         double free = 0.0;
         for (int k = 1; k <= 10; ++k) {  // 0.1 m steps up to kStepAsideMaxM
           const double o = kStepAsideMaxM * k / 10.0;
-          if (distance_.clearance_m(offset_point(b, nn, side * o)) < p.script.radius_m + kWallMarginM) break;
+          if (distance_.clearance_m(offset_point(f, side * o)) < p.script.radius_m + kWallMarginM) break;
           free = o;
         }
         return free;
       };
       // The side of the path away from the chair at `at`.
       auto away_side = [&](double at) {
-        const Point2 b = point_at(p, at);
-        const Point2 nn = left_normal_at(p, at);
-        return (cx - b.x_m) * nn.x_m + (cy - b.y_m) * nn.y_m > 0.0 ? -1.0 : 1.0;
+        const PathFrame f = frame_at(p, at);
+        return (cx - f.at.x_m) * f.left.x_m + (cy - f.at.y_m) * f.left.y_m > 0.0 ? -1.0 : 1.0;
+      };
+      // A step to `q` that ends within `limit` of the chair circle's centre
+      // and nearer it than the person stands now.
+      auto nearer_than = [&](Point2 q, double limit) {
+        const double d = dist(q, cx, cy);
+        return have_chair && d < limit && d < dist(p.position, cx, cy);
       };
       const bool started = t_s >= p.script.start_s;
       double next = p.walked_m;
@@ -495,14 +497,9 @@ void World::update_people(double t_s) {
           // kYieldGapM of the chair circle and closer to it than now.
           next = started ? p.walked_m + dt * p.script.speed_mps : 0.0;
           bool held = false;
-          if (next > 0.0 && have_chair) {
-            const double at = std::min(next, total);
-            const Point2 ahead = offset_point(point_at(p, at), left_normal_at(p, at), p.offset_m);
-            const double d_next = dist(ahead, cx, cy);
-            if (d_next < keep && d_next < dist(p.position, cx, cy)) {
-              next = p.walked_m;
-              held = true;
-            }
+          if (next > 0.0 && nearer_than(offset_point(frame_at(p, std::min(next, total)), p.offset_m), keep)) {
+            next = p.walked_m;
+            held = true;
           }
           p.waited_s = held ? p.waited_s + dt : 0.0;
           if (held && p.waited_s >= kStepAsidePatienceS && !distance_.empty()) {
@@ -525,12 +522,9 @@ void World::update_people(double t_s) {
         }
         case PersonBody::Mode::kRetreat: {
           next = std::max(0.0, p.walked_m - dt * p.script.speed_mps);
-          {  // a step back that would come nearer the chair (the path bends) waits
-            const Point2 back = offset_point(point_at(p, next), left_normal_at(p, next), p.offset_m);
-            const double d_back = dist(back, cx, cy);
-            if (d_back < kChairReachM + p.script.radius_m + kYieldGapM && d_back < dist(p.position, cx, cy)) {
-              next = p.walked_m;
-            }
+          // A step back that would come nearer the chair (the path bends) waits.
+          if (nearer_than(offset_point(frame_at(p, next), p.offset_m), kChairReachM + p.script.radius_m + kYieldGapM)) {
+            next = p.walked_m;
           }
           const double side = away_side(next);
           const double free = room(next, side);
@@ -545,11 +539,10 @@ void World::update_people(double t_s) {
           // Stand aside until the chair has gone by (its centre behind the
           // person along their way), has gone elsewhere, or kAsideMaxS.
           p.waited_s += dt;
-          const Point2 base = point_at(p, std::min(p.walked_m, total));
-          const Point2 n = left_normal_at(p, std::min(p.walked_m, total));
-          const Point2 along{n.y_m, -n.x_m};
-          const double ahead = (cx - base.x_m) * along.x_m + (cy - base.y_m) * along.y_m;
-          if (ahead < -keep || dist(base, cx, cy) > kAsideReleaseM || p.waited_s > kAsideMaxS) {
+          const PathFrame f = frame_at(p, std::min(p.walked_m, total));
+          const Point2 along{f.left.y_m, -f.left.x_m};
+          const double ahead = (cx - f.at.x_m) * along.x_m + (cy - f.at.y_m) * along.y_m;
+          if (ahead < -keep || dist(f.at, cx, cy) > kAsideReleaseM || p.waited_s > kAsideMaxS) {
             p.mode = PersonBody::Mode::kWalk;
             p.waited_s = 0.0;
           }
@@ -558,21 +551,17 @@ void World::update_people(double t_s) {
       }
       // Across the path: toward the side chosen while aside; back onto the
       // path once the chair is well clear; never into the chair or a wall.
-      const double here = std::min(next, total);
-      const Point2 base = point_at(p, here);
-      const Point2 n = left_normal_at(p, here);
+      const PathFrame here = frame_at(p, std::min(next, total));
       double target = p.offset_m;
       if (p.mode == PersonBody::Mode::kAside) {
         target = p.aside_target_m;
-      } else if (p.mode == PersonBody::Mode::kWalk && (!have_chair || dist(base, cx, cy) > keep + 1.0)) {
+      } else if (p.mode == PersonBody::Mode::kWalk && (!have_chair || dist(here.at, cx, cy) > keep + 1.0)) {
         target = 0.0;
       }
       const double step = std::clamp(target - p.offset_m, -kStepAsideMps * dt, kStepAsideMps * dt);
       if (step != 0.0) {
-        const Point2 moved = offset_point(base, n, p.offset_m + step);
-        const double d_moved = dist(moved, cx, cy);
-        const bool into_chair = have_chair && d_moved < kChairReachM + p.script.radius_m + kNeverCloserM &&
-                                d_moved < dist(p.position, cx, cy);
+        const Point2 moved = offset_point(here, p.offset_m + step);
+        const bool into_chair = nearer_than(moved, kChairReachM + p.script.radius_m + kNeverCloserM);
         const bool into_wall = !distance_.empty() && std::fabs(p.offset_m + step) > std::fabs(p.offset_m) &&
                                distance_.clearance_m(moved) < p.script.radius_m + kWallMarginM;
         if (!into_chair && !into_wall) p.offset_m += step;
@@ -589,13 +578,13 @@ void World::update_people(double t_s) {
         moving = false;
       }
     }
-    const Point2 n = left_normal_at(p, s);
-    const Point2 pos = offset_point(point_at(p, s), n, p.offset_m);
+    const PathFrame f = frame_at(p, s);
+    const Point2 pos = offset_point(f, p.offset_m);
     double vx = 0.0;
     double vy = 0.0;
     if (moving && p.script.path.size() > 1) {
-      vx = n.y_m * p.script.speed_mps;  // along the path: the left normal turned back right
-      vy = -n.x_m * p.script.speed_mps;
+      vx = f.left.y_m * p.script.speed_mps;  // along the path: the left normal turned back right
+      vy = -f.left.x_m * p.script.speed_mps;
     }
     if (dt > 0.0 && p.script.yields) {  // what the person really did this step (waited, stepped aside)
       vx = (pos.x_m - p.position.x_m) / dt;

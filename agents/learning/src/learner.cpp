@@ -84,9 +84,13 @@ TabularLearner::TabularLearner(Algorithm algorithm, std::size_t table_count,
   install_default();
 }
 
-void TabularLearner::install_default() noexcept {
+void TabularLearner::clear_learnt() noexcept {
   for (Table& t : tables_) t.clear();
   for (auto& row : spread_) row.fill(Spread{});
+}
+
+void TabularLearner::install_default() noexcept {
+  clear_learnt();
   if (cfg_.prior != nullptr) {
     for (std::size_t s = 0; s < space_.size(); ++s) {
       const cas::SelectorState st = space_.decode(s);

@@ -344,8 +344,7 @@ PersistResult TabularLearner::load(std::string_view path) {
   const Copy& c = (b.valid && (!a.valid || b.seq > a.seq)) ? b : a;
   const Copy& other = &c == &a ? b : a;
   const std::uint8_t* p = c.bytes.data();
-  for (Table& t : tables_) t.clear();
-  for (auto& row : spread_) row.fill(Spread{});  // not persisted: the prior spread again
+  clear_learnt();  // the spread statistics are not persisted: the prior spread again
   const std::size_t n = space_.size() * actions_.count;
   const std::uint8_t* q = p + kFileHeaderBytes;
   const std::uint8_t* v = q + table_count_ * n * 8U;

@@ -29,8 +29,7 @@ cas::SelectorState FactorValues::state() const noexcept {
 void NavFactors::new_goal(const Point2& goal, std::int64_t now_ms) noexcept {
   goal_ = goal;
   have_goal_ = true;
-  best_distance_m_ = 1e9;
-  best_ms_ = now_ms;
+  restart_progress(now_ms);
 }
 
 void NavFactors::restart_progress(std::int64_t now_ms) noexcept {

@@ -21,8 +21,6 @@ bool parse_uint(std::string_view text, T& out) {
   return ec == std::errc{} && p == e;
 }
 
-bool parse_size(std::string_view text, std::size_t& out) { return parse_uint(text, out); }
-
 std::string trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
@@ -50,7 +48,7 @@ bool parse_one_state(std::string_view text, NavState& out, std::string& error) {
       return false;
     }
     std::size_t v = 0;
-    if (!parse_size(trim(text.substr(start, i - start)), v) || v >= kCard[k]) {
+    if (!parse_uint(trim(text.substr(start, i - start)), v) || v >= kCard[k]) {
       error = "\"" + std::string(text) + "\": factor " + kName[k] + " must be 0.." + std::to_string(kCard[k] - 1U) +
               " (O, LM, CO: 0 no, 1 yes; RE, HE: 0 low, 1 medium, 2 high)";
       return false;
@@ -85,7 +83,7 @@ bool parse_shard(std::string_view text, Shard& out, std::string& error) {
   }
   std::size_t i = 0;
   std::size_t m = 0;
-  if (!parse_size(text.substr(0, slash), i) || !parse_size(text.substr(slash + 1), m)) {
+  if (!parse_uint(text.substr(0, slash), i) || !parse_uint(text.substr(slash + 1), m)) {
     error = "--shard " + std::string(text) + ": I and M must be non-negative integers (I/M)";
     return false;
   }

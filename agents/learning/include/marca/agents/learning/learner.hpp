@@ -247,6 +247,8 @@ class TabularLearner : public cas::SmartSelector {
 
  private:
   void install_default() noexcept;
+  // Empty tables and spread statistics: what the default and a load start from.
+  void clear_learnt() noexcept;
   void close_open(bool terminal) noexcept;
 
   // The held transition (hold_max_rewards): its discounted reward so far.
