@@ -94,6 +94,7 @@ Result<Scenario> load_scenario(const std::string& path) {
     const YAML::Node root = doc.load();
     doc.only_keys(root,
                   {"name", "description", "map", "places", "start", "goal", "seed", "duration_s", "battery_soc_pct",
+                   "occupant_fatigue",
                    "commands", "people", "doors", "faults"},
                   "the scenario file");
     s.name = doc.text(root, "name");
@@ -119,6 +120,10 @@ Result<Scenario> load_scenario(const std::string& path) {
     s.battery_soc_pct = doc.number_or(root, "battery_soc_pct", 100.0);
     if (s.battery_soc_pct < 0.0 || s.battery_soc_pct > 100.0) {
       doc.fail(root["battery_soc_pct"], "'battery_soc_pct' must be in 0..100");
+    }
+    s.occupant_fatigue = doc.number_or(root, "occupant_fatigue", 0.0);
+    if (!(s.occupant_fatigue >= 0.0 && s.occupant_fatigue <= 1.0)) {
+      doc.fail(root["occupant_fatigue"], "'occupant_fatigue' must be in 0..1");
     }
 
     const YAML::Node commands = doc.sequence_or_empty(root, "commands");

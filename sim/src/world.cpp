@@ -853,12 +853,8 @@ double World::clearance_m() const {
       best = std::min(best, distance_.clearance_m({a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m)}));
     }
   }
+  best = std::min(best, people_clearance_m());
   const double hw = 0.5 * c.footprint_width_m;
-  for (const auto& person : m.people) {
-    best = std::min(best, std::max(0.0, point_rect_distance(person.position, p, -c.footprint_rear_m,
-                                                            c.footprint_front_m, hw) -
-                                            person.script.radius_m));
-  }
   for (const auto& d : m.doors) {
     if (d.open) continue;
     const Point2 a = d.spec.segment[0];
@@ -870,6 +866,19 @@ double World::clearance_m() const {
       if (segments_intersect(fp[e], fp[(e + 1) % 4], a, b)) dist = 0.0;
     }
     best = std::min(best, std::max(0.0, dist - 0.025));
+  }
+  return best;
+}
+
+double World::people_clearance_m() const {
+  const ChairParams& c = config_.chair;
+  const Pose2 p = pose();
+  const double hw = 0.5 * c.footprint_width_m;
+  double best = 1e9;
+  for (const auto& person : impl_->people) {
+    best = std::min(best, std::max(0.0, point_rect_distance(person.position, p, -c.footprint_rear_m,
+                                                            c.footprint_front_m, hw) -
+                                            person.script.radius_m));
   }
   return best;
 }

@@ -19,6 +19,7 @@ TEST(Scenario, ParsesEverySection) {
   const auto s = load_scenario(d.write("s.yaml", kHead + R"(goal: "Ana's office"
 seed: 99
 battery_soc_pct: 55.5
+occupant_fatigue: 0.7
 commands:
   - { at_s: 1, say: "go to Ana's office" }
   - { at_s: 5, say: "Stop" }
@@ -47,6 +48,7 @@ faults:
   EXPECT_EQ(s->goal, "Ana's office");
   EXPECT_EQ(s->seed, 99u);
   EXPECT_DOUBLE_EQ(s->battery_soc_pct, 55.5);
+  EXPECT_DOUBLE_EQ(s->occupant_fatigue, 0.7);
   ASSERT_EQ(s->commands.size(), 3u);
   EXPECT_EQ(s->commands[0].kind, CommandKind::kGoTo);
   EXPECT_EQ(s->commands[0].target, "Ana's office");
@@ -114,6 +116,8 @@ TEST(Scenario, ErrorsNameFileLineAndProblem) {
       {kHead + "people:\n  - { name: p, path: [[1, 1]] }\n  - { name: p, path: [[1, 1]] }\n", "duplicate person name 'p'"},
       {kHead + "doors:\n  - { at_s: 1, door: d, state: ajar }\n", "'state' must be open or closed"},
       {kHead + "battery_soc_pct: 120\n", "s.yaml:6: 'battery_soc_pct' must be in 0..100"},
+      {kHead + "occupant_fatigue: 1.5\n", "s.yaml:6: 'occupant_fatigue' must be in 0..1"},
+      {kHead + "occupant_fatigue: -0.1\n", "s.yaml:6: 'occupant_fatigue' must be in 0..1"},
       {kHead + "seed: -3\n", "'seed' must be a non-negative integer"},
       {kHead + "wind: strong\n", "s.yaml:6: unknown field 'wind' in the scenario file"},
       {"name: t\nmap: m\nplaces: p\nstart: [1, 2]\nduration_s: 10\n", "s.yaml:4: 'start' must be a sequence of 3 numbers"},

@@ -50,6 +50,7 @@ using PowerState = hal::canopen::cia402::PowerState;
 namespace {
 
 constexpr std::int64_t kMsNs = 1'000'000;
+constexpr std::int64_t kPersonWatchNs = 10 * kMsNs;  // how often the occupant looks at the walkers
 constexpr double kStandstillMps = 0.02;
 
 std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
@@ -323,6 +324,8 @@ struct SimSide {
   static sim::human::PersonConfig person_config(const Inputs& in, std::uint64_t seed) {
     sim::human::PersonConfig c;
     c.seed = seed;
+    c.fatigue.initial = in.scenario.occupant_fatigue;
+    c.alert_button = hal::kButtonHorn;  // a warning to a walker, not the mission's end
     auto cmds = sim::human::commands_from_scenario(in.scenario, in.places);
     if (cmds.error.empty()) c.commands = std::move(cmds.commands);
     return c;
@@ -334,6 +337,10 @@ struct SimSide {
     now_ns += kMsNs;
     bus.step(now_ns);  // the controller's frames of the last cycle reach the devices
     person.set_pose(world.pose());
+    // The occupant watches the walkers (not the walls they know): a walker
+    // the chair closes in on makes them press the stop button, the sooner the
+    // more tired they are (docs/sim-devices.md, "Alerts").
+    if (now_ns % kPersonWatchNs == 0) person.set_clearance_m(world.people_clearance_m(), world.twist().vx_mps);
     person.step(now_ns);
     if (hold_deadman) {
       // The occupant keeps the enable switch pressed during an autonomous

@@ -251,7 +251,8 @@ void Person::update_fatigue(double dt_s) noexcept {
 void Person::update_alert(std::int64_t now_ns) {
   if (cfg_.alert_distance_m <= 0.0) return;
   const double near_m = cfg_.alert_distance_m * (1.0 + fatigue_);
-  if (alert_armed_ && clearance_m_ < near_m && std::fabs(speed_mps_) > 0.05) {
+  // A person who is driving (guiding) steers clear instead of pressing stop.
+  if (alert_armed_ && !guiding() && clearance_m_ < near_m && std::fabs(speed_mps_) > 0.05) {
     alert_armed_ = false;
     alert_press_ns_ = now_ns + to_ns(reaction_s());
     alert_release_ns_ = alert_press_ns_ + to_ns(cfg_.alert_press_s);
@@ -345,7 +346,7 @@ void Person::step(std::int64_t now_ns) {
   }
   update_alert(now_ns);
 
-  stick_.buttons = alert_pressing_ ? static_cast<std::uint16_t>(hal::kButtonStop) : std::uint16_t{0};
+  stick_.buttons = alert_pressing_ ? cfg_.alert_button : std::uint16_t{0};
   const bool deflected = std::hypot(static_cast<double>(stick_.x), static_cast<double>(stick_.y)) > 0.1;
   if (deflected && !deflected_) ++counters_.joystick_actuations;
   deflected_ = deflected;

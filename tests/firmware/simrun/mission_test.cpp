@@ -5,6 +5,7 @@
 // are simulated.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include <sys/wait.h>
@@ -236,6 +237,25 @@ TEST(SimRunnerScenario, PersonCrossingIsNeverHitAndArrives) {
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
   EXPECT_TRUE(s["agents"]["healthy"].get<bool>());
   EXPECT_TRUE(s["arrived"].get<bool>()) << s["stop_reason"];
+}
+
+// The occupant watches the walkers: closing in on one, they sound the horn
+// (a person alert for the HE factor), and the chair goes on; a tired person
+// alerts sooner, so more often. Before, nothing fed the simulated person the
+// chair's clearance and HE never saw an alert in a simulated mission.
+TEST(SimRunnerScenario, ATiredOccupantWarnsWalkersWithTheHornAndTheChairGoesOn) {
+  std::array<int, 2> alerts{};
+  for (int tired = 0; tired < 2; ++tired) {
+    MissionOptions o = options(shipped("person_crossing"), out_dir(tired == 1 ? "occupant_tired" : "occupant_rested"));
+    o.tweak = [tired](marca::sim::ScenarioWorld& w) { w.scenario.occupant_fatigue = tired == 1 ? 0.8 : 0.0; };
+    const nlohmann::json s = run_and_summarise(o);
+    EXPECT_TRUE(s["arrived"].get<bool>()) << s["stop_reason"];  // a horn is no stop
+    EXPECT_EQ(s["collisions"], 0);
+    // No doors or guiding in this scenario: every intervention is an alert.
+    alerts[static_cast<std::size_t>(tired)] = s["human_interventions"].get<int>();
+  }
+  EXPECT_GE(alerts[0], 1);
+  EXPECT_GT(alerts[1], alerts[0]);
 }
 
 TEST(SimRunnerScenario, CriticalBatteryMidMissionStopsAndBlocks) {

@@ -88,6 +88,10 @@ struct Scenario {
   std::uint64_t seed{1};
   double duration_s{60.0};
   double battery_soc_pct{100.0};
+  // The occupant's fatigue when the run starts, 0 (rested) .. 1 (exhausted):
+  // sim::human::FatigueConfig::initial. A tired person alerts at a larger
+  // distance and is slower (docs/world-format.md).
+  double occupant_fatigue{0.0};
   std::vector<UserCommand> commands;
   std::vector<PersonScript> people;
   std::vector<DoorEvent> door_events;

@@ -128,6 +128,9 @@ class World {
   [[nodiscard]] bool in_contact() const { return in_contact_; }
   // Distance from the chair footprint to the nearest wall, closed door or person.
   [[nodiscard]] double clearance_m() const;
+  // Distance from the chair footprint to the nearest walking person (1e9 with
+  // none): what the occupant watches for (the simulated person's alerts).
+  [[nodiscard]] double people_clearance_m() const;
   [[nodiscard]] double min_clearance_m() const { return min_clearance_m_; }
   // Calls ignored because an argument was invalid (wheel index, NaN/inf
   // value, step size outside (0, 0.1] s): counted, never applied.

@@ -71,6 +71,10 @@ struct PersonConfig {
   double alert_distance_m{0.5};
   double alert_rearm_m{0.3};
   double alert_press_s{0.5};
+  // The button an alert presses: the stop button (the person wants the chair
+  // to stop: the controller ends the mission), or the horn (a warning the
+  // Sentry counts as an alert, the chair goes on).
+  std::uint16_t alert_button{hal::kButtonStop};
   FatigueConfig fatigue{};
   std::vector<ScriptedCommand> commands;  // sorted by at_s (the constructor sorts)
 };
