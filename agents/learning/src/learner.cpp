@@ -294,7 +294,7 @@ void TabularLearner::learn_action(std::size_t state, std::size_t action, double 
     return;
   }
   const double d = std::clamp(discount, 0.0, 1.0);
-  if (cfg_.spread_pessimism > 0.0) note_target(state, action, reward + d * max_q(tables_[0], next));
+  if (cfg_.spread_pessimism > 0.0) note_target(state, action, spread_target(reward, next, d));
   learn(state, action, reward, next, d);
 }
 
@@ -341,6 +341,10 @@ std::uint32_t TabularLearner::visits(std::size_t state, std::size_t action) cons
 
 double TabularLearner::value(std::size_t state, std::size_t action) const noexcept {
   return tables_[0].q(state, action);
+}
+
+double TabularLearner::spread_target(double reward, std::size_t next, double discount) const noexcept {
+  return reward + discount * max_q(tables_[0], next);
 }
 
 double TabularLearner::greedy_score(std::size_t state, std::size_t action) const noexcept {

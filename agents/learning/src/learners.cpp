@@ -2,6 +2,7 @@
 // Double Q-learning and UCB1.
 #include "marca/agents/learning/learners.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -78,6 +79,13 @@ void DoubleQ::learn(std::size_t s, std::size_t a, double r, std::size_t next,
 
 double DoubleQ::value(std::size_t s, std::size_t a) const noexcept {
   return tables_[0].q(s, a) + tables_[1].q(s, a);
+}
+
+double DoubleQ::spread_target(double r, std::size_t next, double discount) const noexcept {
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < action_count(); ++b) best = std::max(best, value(next, b));
+  if (!std::isfinite(best)) best = 0.0;
+  return 2.0 * r + discount * best;
 }
 
 // ---- UCB1 ----

@@ -581,5 +581,38 @@ TEST(Pessimism, ALeadWithinTheSpreadOfItsReturnsDoesNotWin) {
   EXPECT_DOUBLE_EQ(l.target_sd(s, 1), 100.0);
 }
 
+// The spread is measured in the units of each learner's own greedy score:
+// Double Q scores the sum of its two tables (twice the return), UCB1 the mean
+// reward of one decision (no bootstrap, whatever gamma is).
+TEST(Pessimism, EachLearnerMeasuresTheSpreadOfItsOwnScore) {
+  LearnerConfig c;
+  c.prior = nullptr;
+  c.spread_pessimism = 1.0;
+  c.spread_prior_weight = 0.0;  // the sample's own spread
+  const std::size_t s = 5;
+  const std::size_t rich = 6;
+  const std::size_t poor = 7;
+  // Sample sd of 200 rewards alternating 90 / 110: sqrt(200 * 100 / 199).
+  const double sd = std::sqrt(200.0 * 100.0 / 199.0);
+  c.gamma = 0.0;
+  static DoubleQ dq(c, kNavStateSpace, kNavActions);
+  dq.reset();
+  for (int k = 0; k < 200; ++k) dq.learn_action(s, 1, k % 2 == 0 ? 90.0 : 110.0, s);
+  EXPECT_NEAR(dq.target_sd(s, 1), 2.0 * sd, 1e-9);
+  c.gamma = 0.9;
+  static Ucb1 ucb(c, kNavStateSpace, kNavActions);
+  ucb.reset();
+  ucb.learn_action(rich, 0, 1000.0, rich);  // next states of very different value
+  ucb.learn_action(poor, 0, 0.0, poor);
+  for (int k = 0; k < 200; ++k) ucb.learn_action(s, 1, k % 2 == 0 ? 90.0 : 110.0, k % 2 == 0 ? rich : poor);
+  EXPECT_NEAR(ucb.target_sd(s, 1), sd, 1e-9);
+  // Q-learning bootstraps: the same stream scatters by the next states' values.
+  static QLearning q(c, kNavStateSpace, kNavActions);
+  q.reset();
+  for (int k = 0; k < 50; ++k) q.learn_action(rich, 0, 100.0, rich);
+  for (int k = 0; k < 200; ++k) q.learn_action(s, 1, k % 2 == 0 ? 90.0 : 110.0, k % 2 == 0 ? rich : poor);
+  EXPECT_GT(q.target_sd(s, 1), 10.0 * sd);
+}
+
 }  // namespace
 }  // namespace marca::agents::learning

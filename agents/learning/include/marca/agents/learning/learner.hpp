@@ -65,7 +65,9 @@ struct LearnerConfig {
   // Spread-aware pessimism (every greedy choice: Q-learning, SARSA, Double Q,
   // and UCB1's frozen one; UCB1 explores by its index): the greedy score
   // also subtracts spread_pessimism * sd(s,a) / sqrt(1 + n(s,a)), where sd is
-  // the spread of the pair's update targets (reward + discount * max Q(next))
+  // the spread of the pair's update targets in the greedy score's units
+  // (reward + discount * max Q(next); Double Q: of the sum of its two tables;
+  // UCB1: of the rewards, whose mean it learns)
   // shrunk toward spread_prior_sd with the weight of spread_prior_weight
   // samples. A unit whose few returns were lucky, in a state where returns
   // scatter by hundreds, must then beat a well-known one by its standard
@@ -227,6 +229,9 @@ class TabularLearner : public cas::SmartSelector {
   virtual void on_reset() noexcept {}
   // The value select() maximises when greedy (Double Q: the sum of both).
   [[nodiscard]] virtual double value(std::size_t state, std::size_t action) const noexcept;
+  // One update's target in value()'s units, whose spread spread_pessimism
+  // weighs: reward + discount * max Q(next) for Q-learning and SARSA.
+  [[nodiscard]] virtual double spread_target(double reward, std::size_t next, double discount) const noexcept;
 
   // Helpers for the algorithms.
   [[nodiscard]] double rate(const Table& t, std::size_t state, std::size_t action) const noexcept;
@@ -269,6 +274,7 @@ class TabularLearner : public cas::SmartSelector {
     double m2{0.0};
   };
   std::array<std::array<Spread, kMaxActions>, kMaxStates> spread_{};
+  static_assert(sizeof(spread_) == 24U * 1024U, "docs/learning.md quotes 24 KiB for the spread statistics");
   void note_target(std::size_t state, std::size_t action, double target) noexcept;
 
   Algorithm algorithm_;

@@ -70,6 +70,8 @@ class DoubleQ final : public TabularLearner {
  protected:
   void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
   [[nodiscard]] double value(std::size_t s, std::size_t a) const noexcept override;
+  // value() is the sum of two estimates: twice (reward + discount * max of their mean at next).
+  [[nodiscard]] double spread_target(double reward, std::size_t next, double discount) const noexcept override;
 };
 
 class Ucb1 final : public TabularLearner {
@@ -84,6 +86,8 @@ class Ucb1 final : public TabularLearner {
  protected:
   // Q holds the sample mean of the rewards (alpha = 1/n), n(s,a) the plays.
   void learn(std::size_t s, std::size_t a, double r, std::size_t next, double discount) noexcept override;
+  // Q is the mean reward of one decision: the spread is of the rewards.
+  [[nodiscard]] double spread_target(double reward, std::size_t, double) const noexcept override { return reward; }
   [[nodiscard]] std::uint8_t choose(
       std::size_t s, const std::array<bool, kMaxActions>& eligible) noexcept override;
 };
