@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "marca/agents/learning/nav.hpp"
+#include "marca/experiment/policy.hpp"
 
 namespace marca::experiment {
 
@@ -156,6 +157,11 @@ std::optional<std::string> validate(const ExperimentConfig& c) {
   if (!(c.max_episode_s >= 5.0) || c.max_episode_s > 3600.0 || !std::isfinite(c.max_episode_s)) {
     return "--max-episode-s must be in 5..3600";
   }
+  {
+    agents::learning::LearnerConfig lc;
+    std::string err;
+    if (!learner_config_with(c.learner_set, lc, err)) return err;
+  }
   if (c.policies.empty()) return "--policies: at least one policy";
   for (std::size_t i = 0; i < c.policies.size(); ++i) {
     if (!known_policy(c.policies[i])) {
@@ -230,6 +236,10 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
                  "Also write the mission report (summary.json, trajectory.csv, decisions.csv, acl.log, "
                  "trajectory.png) of episode POLICY:SEED:EPISODE to OUT/trace/ (repeatable; EPISODE counts "
                  "from 1 as the progress lines do)")
+      ->expected(1, -1);
+  sub.add_option("--learner-set", c.learner_set,
+                 "Change a learner default, KEY=VALUE (repeatable; e.g. spread_pessimism=2; docs/experiment.md "
+                 "lists the keys). Recorded in results.json")
       ->expected(1, -1);
   sub.add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
   sub.add_flag("--quiet", c.quiet, "No progress on stderr");

@@ -1,6 +1,11 @@
 // The experiment's policies on marca::learning and the CAS rule (policy.hpp).
 #include "marca/experiment/policy.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <string>
+
 #include "marca/agents/learning/slot.hpp"
 #include "marca/experiment/variant.hpp"
 
@@ -56,6 +61,77 @@ std::unique_ptr<Policy> make_policy_with(std::string_view name, std::uint64_t se
     return nullptr;
   }
   return p;
+}
+
+bool apply_learner_setting(learning::LearnerConfig& cfg, std::string_view text, std::string& error) {
+  const std::string t(text);
+  const std::size_t eq = t.find('=');
+  const auto fail = [&](const std::string& why) {
+    error = "--learner-set " + t + ": " + why;
+    return false;
+  };
+  if (eq == std::string::npos || eq == 0) return fail("expected KEY=VALUE, e.g. spread_pessimism=2");
+  const std::string key = t.substr(0, eq);
+  const std::string value = t.substr(eq + 1);
+  double v = 0.0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (value.empty() || used != value.size() || !std::isfinite(v)) return fail("\"" + value + "\" is not a number");
+  struct Key {
+    const char* name;
+    double learning::LearnerConfig::*field;
+    double lo;
+    double hi;
+  };
+  static constexpr Key kKeys[] = {
+      {"gamma", &learning::LearnerConfig::gamma, 0.0, 1.0},
+      {"omega", &learning::LearnerConfig::omega, 0.5, 1.0},
+      {"epsilon0", &learning::LearnerConfig::epsilon0, 0.0, 1.0},
+      {"epsilon_min", &learning::LearnerConfig::epsilon_min, 0.0, 1.0},
+      {"epsilon_decay", &learning::LearnerConfig::epsilon_decay, 0.0, 1.0},
+      {"ucb_c", &learning::LearnerConfig::ucb_c, 0.0, 1e6},
+      {"pessimism", &learning::LearnerConfig::pessimism, 0.0, 1e6},
+      {"spread_pessimism", &learning::LearnerConfig::spread_pessimism, 0.0, 100.0},
+      {"spread_prior_sd", &learning::LearnerConfig::spread_prior_sd, 0.0, 1e6},
+      {"spread_prior_weight", &learning::LearnerConfig::spread_prior_weight, 0.0, 1e6},
+  };
+  const auto range = [&](double lo, double hi) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%s must be in [%g, %g]", key.c_str(), lo, hi);
+    return fail(b);
+  };
+  for (const Key& k : kKeys) {
+    if (key != k.name) continue;
+    if (v < k.lo || v > k.hi) return range(k.lo, k.hi);
+    cfg.*k.field = v;
+    return true;
+  }
+  if (key == "hold_max_rewards") {
+    if (v < 0.0 || v > 100000.0 || v != std::floor(v)) return fail("hold_max_rewards must be a whole number in [0, 100000]");
+    cfg.hold_max_rewards = static_cast<std::uint32_t>(v);
+    return true;
+  }
+  if (key == "discount_per_decision") {
+    if (v != 0.0 && v != 1.0) return fail("discount_per_decision must be 0 or 1");
+    cfg.discount_per_decision = v == 1.0;
+    return true;
+  }
+  return fail("unknown key \"" + key +
+              "\" (known: gamma, omega, epsilon0, epsilon_min, epsilon_decay, ucb_c, pessimism, spread_pessimism, "
+              "spread_prior_sd, spread_prior_weight, hold_max_rewards, discount_per_decision)");
+}
+
+bool learner_config_with(const std::vector<std::string>& settings, learning::LearnerConfig& out, std::string& error) {
+  learning::LearnerConfig c = learning::nav_learner_config();
+  for (const std::string& s : settings) {
+    if (!apply_learner_setting(c, s, error)) return false;
+  }
+  out = c;
+  return true;
 }
 
 }  // namespace marca::experiment

@@ -55,7 +55,8 @@ json config_json(const ExperimentConfig& c) {
               {"policies", c.policies},
               {"worlds", c.worlds},
               {"max_episode_s", c.max_episode_s},
-              {"fig7_states", states}};
+              {"fig7_states", states},
+              {"learner_set", c.learner_set}};
 }
 
 template <typename T>
@@ -134,6 +135,9 @@ bool config_from_json(const json& j, ExperimentConfig& c, std::string& error, co
       !get(j, "max_episode_s", c.max_episode_s, error, where) || !get(j, "fig7_states", states, error, where)) {
     return false;
   }
+  // Optional: shards written before --learner-set ran the defaults.
+  c.learner_set.clear();
+  if (j.contains("learner_set") && !get(j, "learner_set", c.learner_set, error, where)) return false;
   if (states.size() != 2 || !parse_fig7_states(states[0] + "/" + states[1], c.fig7_states, error)) {
     error = where + ": bad fig7_states" + (error.empty() ? "" : " (" + error + ")");
     return false;

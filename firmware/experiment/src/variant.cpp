@@ -1,6 +1,6 @@
 // The deterministic world-variant generator (variant.hpp). The draw order
 // below is part of the experiment's definition: changing it changes every
-// variant (docs/experiment.md, "Variant generator v1").
+// variant (docs/experiment.md, "Variant generator v2").
 #include "marca/experiment/variant.hpp"
 
 #include <algorithm>
@@ -70,6 +70,9 @@ std::string WorldVariant::describe() const {
   std::string s = world_name + ": " + start_name + " -> " + goal;
   std::snprintf(b, sizeof b, ", battery %.0f%% (%s)", battery_soc_pct, level_text(battery_level));
   s += b;
+  std::snprintf(b, sizeof b, ", occupant %s (%.2f)",
+                fatigue_level == 0 ? "tired" : fatigue_level == 1 ? "somewhat tired" : "rested", occupant_fatigue);
+  s += b;
   s += ", " + std::to_string(people.size()) + (people.size() == 1 ? " person" : " people");
   if (!critical_door.empty()) {
     std::snprintf(b, sizeof b, " closed until %.0f s", door_open_s);
@@ -94,6 +97,7 @@ void WorldVariant::apply(sim::ScenarioWorld& w) const {
   sc.door_events = door_events;
   sc.faults.clear();  // the experiment measures the selection, not the fault reactions
   sc.battery_soc_pct = battery_soc_pct;
+  sc.occupant_fatigue = occupant_fatigue;
   sc.seed = mission_seed;
   sc.duration_s = duration_s;
 }
@@ -238,6 +242,14 @@ WorldVariant VariantGenerator::generate(std::uint64_t seed, std::size_t episode,
   }
   std::sort(v.people.begin(), v.people.end(),
             [](const sim::PersonScript& a, const sim::PersonScript& b) { return a.name < b.name; });
+
+  // The occupant (v2, drawn last so that every earlier draw is v1's): rested,
+  // somewhat tired or tired, a third each. Tired stays below the fatigue at
+  // which the simulated person answers "unable" (0.9).
+  v.fatigue_level = static_cast<std::uint8_t>(rng.below(3));
+  static constexpr double kFatigueLo[3] = {0.65, 0.35, 0.0};
+  static constexpr double kFatigueHi[3] = {0.88, 0.60, 0.20};
+  v.occupant_fatigue = std::round(100.0 * rng.uniform(kFatigueLo[v.fatigue_level], kFatigueHi[v.fatigue_level])) / 100.0;
 
   v.mission_seed = mix_seed(seed, episode, 2);
   v.duration_s = max_duration_s;  // the start and goal are new: the scenario's own limit does not fit them

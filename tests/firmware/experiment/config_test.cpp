@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <set>
 
+#include "marca/agents/learning/nav.hpp"
 #include "marca/experiment/config.hpp"
+#include "marca/experiment/policy.hpp"
 
 namespace marca::experiment {
 namespace {
@@ -99,7 +101,40 @@ TEST(ExperimentArgs, RangeAndNameErrors) {
       {{"--episodes", "abc"}, "cli:"},
       {{"--episodes", "-3"}, "--episodes"},
       {{"--bogus"}, "cli:"},
+      {{"--learner-set", "spread_pessimism"}, "--learner-set spread_pessimism: expected KEY=VALUE"},
+      {{"--learner-set", "=2"}, "expected KEY=VALUE"},
+      {{"--learner-set", "temperature=2"}, "unknown key \"temperature\""},
+      {{"--learner-set", "gamma=1.5"}, "gamma must be in [0, 1]"},
+      {{"--learner-set", "gamma=0.9x"}, "\"0.9x\" is not a number"},
+      {{"--learner-set", "gamma=nan"}, "is not a number"},
+      {{"--learner-set", "hold_max_rewards=2.5"}, "hold_max_rewards must be a whole number"},
+      {{"--learner-set", "discount_per_decision=2"}, "discount_per_decision must be 0 or 1"},
   });
+}
+
+// --learner-set changes the learners' Navigational defaults, in order; the
+// settings are kept in the configuration (results.json records them).
+TEST(ExperimentArgs, LearnerSettingsChangeTheDefaultsInOrder) {
+  CliArgs a;
+  ASSERT_EQ(parse({"--learner-set", "spread_pessimism=2", "epsilon0=0.1", "--learner-set", "spread_pessimism=0.5",
+                   "hold_max_rewards=40", "discount_per_decision=0"},
+                  a),
+            "");
+  ASSERT_EQ(a.cfg.learner_set.size(), 5U);
+  agents::learning::LearnerConfig lc;
+  std::string err;
+  ASSERT_TRUE(learner_config_with(a.cfg.learner_set, lc, err)) << err;
+  const agents::learning::LearnerConfig d = agents::learning::nav_learner_config();
+  EXPECT_DOUBLE_EQ(lc.spread_pessimism, 0.5);  // the last one wins
+  EXPECT_DOUBLE_EQ(lc.epsilon0, 0.1);
+  EXPECT_EQ(lc.hold_max_rewards, 40U);
+  EXPECT_FALSE(lc.discount_per_decision);
+  EXPECT_DOUBLE_EQ(lc.gamma, d.gamma);  // untouched keys keep the defaults
+  EXPECT_DOUBLE_EQ(lc.spread_prior_sd, d.spread_prior_sd);
+  // A refused setting leaves the config as it was.
+  agents::learning::LearnerConfig before = lc;
+  EXPECT_FALSE(apply_learner_setting(lc, "omega=0.2", err));
+  EXPECT_DOUBLE_EQ(lc.omega, before.omega);
 }
 
 // --trace POLICY:SEED:EPISODE picks episodes whose mission report is written;

@@ -138,6 +138,13 @@ TEST(ExperimentMerge, RefusesIncompleteDuplicateOrMixedShards) {
   err.clear();
   EXPECT_FALSE(build_results({parts[0], parts[1], run_one(other)}, r, err));
   EXPECT_NE(err.find("another configuration"), std::string::npos) << err;
+  // Learners with other settings are another experiment too.
+  ExperimentConfig tuned = small_config();
+  tuned.learner_set = {"spread_pessimism=2"};
+  tuned.shard = Shard{2, 3};
+  err.clear();
+  EXPECT_FALSE(build_results({parts[0], parts[1], run_one(tuned)}, r, err));
+  EXPECT_NE(err.find("another configuration"), std::string::npos) << err;
   // A policy that met another world than the others is a harness bug, not data.
   std::vector<ShardFile> bad = parts;
   bad[1].runs[1].episodes[3].variant = "something else";

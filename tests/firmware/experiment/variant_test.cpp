@@ -40,6 +40,7 @@ TEST_F(VariantTest, DeterministicInSeedAndEpisode) {
 
 TEST_F(VariantTest, EverySituationOccursAndEveryVariantIsValid) {
   std::set<int> levels;
+  std::set<int> occupants;
   std::size_t critical = 0, trap = 0, people = 0;
   std::set<std::size_t> worlds;
   std::string err;
@@ -68,9 +69,15 @@ TEST_F(VariantTest, EverySituationOccursAndEveryVariantIsValid) {
       EXPECT_GE(v.battery_soc_pct, lo[v.battery_level]);
       EXPECT_LE(v.battery_soc_pct, hi[v.battery_level]);
       EXPECT_EQ(v.duration_s, 150.0);
+      occupants.insert(v.fatigue_level);
+      const double flo[3] = {0.65, 0.35, 0.0}, fhi[3] = {0.88, 0.60, 0.20};
+      EXPECT_GE(v.occupant_fatigue, flo[v.fatigue_level]) << v.describe();
+      EXPECT_LE(v.occupant_fatigue, fhi[v.fatigue_level]) << v.describe();
+      EXPECT_LT(v.occupant_fatigue, 0.9);  // never a person who answers "unable" to everything
     }
   }
   EXPECT_EQ(levels.size(), 3U);
+  EXPECT_EQ(occupants.size(), 3U);
   EXPECT_EQ(worlds.size(), 4U);
   EXPECT_GT(critical, 30U);
   EXPECT_GT(trap, 5U);
@@ -89,6 +96,7 @@ TEST_F(VariantTest, ApplyWritesTheMission) {
   EXPECT_EQ(w->scenario.commands[0].kind, sim::CommandKind::kGoTo);
   EXPECT_EQ(w->scenario.commands[0].target, v.goal);
   EXPECT_EQ(w->scenario.battery_soc_pct, v.battery_soc_pct);
+  EXPECT_EQ(w->scenario.occupant_fatigue, v.occupant_fatigue);
   EXPECT_EQ(w->scenario.seed, v.mission_seed);
   EXPECT_EQ(w->scenario.door_events.size(), 2U);
   EXPECT_TRUE(w->scenario.faults.empty());

@@ -77,6 +77,10 @@ struct ExperimentConfig {
   bool quiet{false};
   bool require_pass{false};        // exit 1 when a goal check fails
   std::vector<TraceSpec> traces;   // episodes whose report goes to <out>/trace/
+  // Changes to the learners' Navigational defaults, "KEY=VALUE" in the order
+  // given (--learner-set; apply_learner_setting() lists the keys). Part of
+  // the recorded configuration, so shards run with other settings never merge.
+  std::vector<std::string> learner_set;
 };
 
 // Everything else that can be wrong with a config (ranges, duplicates).

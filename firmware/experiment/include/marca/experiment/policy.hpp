@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "marca/agents/cas/selector.hpp"
 #include "marca/agents/learning/learner.hpp"
@@ -41,6 +42,17 @@ class Policy {
 [[nodiscard]] std::unique_ptr<Policy> make_policy_with(std::string_view name, std::uint64_t seed,
                                                        const agents::learning::LearnerConfig& base,
                                                        std::string& error);
+
+// One --learner-set text, "KEY=VALUE", applied to `cfg`. Keys: gamma, omega,
+// epsilon0, epsilon_min, epsilon_decay, ucb_c, pessimism, spread_pessimism,
+// spread_prior_sd, spread_prior_weight (numbers), hold_max_rewards (a whole
+// number), discount_per_decision (0 or 1). False with `error` naming the key
+// or the value that was wrong, and `cfg` unchanged.
+[[nodiscard]] bool apply_learner_setting(agents::learning::LearnerConfig& cfg, std::string_view text,
+                                         std::string& error);
+// The Navigational defaults with every setting applied in order.
+[[nodiscard]] bool learner_config_with(const std::vector<std::string>& settings,
+                                       agents::learning::LearnerConfig& out, std::string& error);
 
 using PolicyFactory =
     std::function<std::unique_ptr<Policy>(std::string_view name, std::uint64_t seed, std::string& error)>;

@@ -5,7 +5,8 @@
 // the goal (sometimes behind a closed critical door that a person opens
 // later), people crossing (from the scenarios' own scripts, shifted in time
 // and speed) and the battery's state of charge (low / medium / high robot
-// energy). docs/experiment.md lists the probabilities.
+// energy) and how tired the occupant is (human energy). docs/experiment.md
+// lists the probabilities.
 #pragma once
 
 #include <cstddef>
@@ -28,6 +29,8 @@ struct WorldVariant {
   std::string goal;
   std::uint8_t battery_level{2}; // 0 low (RE low), 1 medium, 2 high
   double battery_soc_pct{85.0};
+  std::uint8_t fatigue_level{2};  // the occupant: 0 tired, 1 somewhat tired, 2 rested (as HE reads)
+  double occupant_fatigue{0.0};   // sim::Scenario::occupant_fatigue
   std::vector<sim::PersonScript> people;
   std::vector<sim::DoorEvent> door_events;
   std::string critical_door;     // closed at the start; empty = none
@@ -35,7 +38,7 @@ struct WorldVariant {
   std::uint64_t mission_seed{1}; // sensor noise, the person's behaviour
   double duration_s{150.0};
 
-  // One line: "default: lab -> Ana's office, battery 34% (medium), 1 person, door-meeting closed until 31 s".
+  // One line: "default: lab -> Ana's office, battery 34% (medium), occupant tired (0.74), 1 person, door-meeting closed until 31 s".
   [[nodiscard]] std::string describe() const;
   // Writes the variant into a loaded world (what MissionOptions::tweak calls).
   void apply(sim::ScenarioWorld& w) const;
