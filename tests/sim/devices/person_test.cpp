@@ -378,6 +378,37 @@ TEST(Person, PressesStopOnACloseObstacleOnceAfterAReaction) {
   ASSERT_NE(crossed, 0);
 }
 
+// In the simulated missions the occupant warns with the horn (a stop press
+// would end the mission), and never alerts while driving the chair themselves.
+TEST(Person, AlertsWithTheConfiguredButtonAndNotWhileGuiding) {
+  hu::PersonConfig cfg{};
+  cfg.alert_button = marca::hal::kButtonHorn;
+  PersonRig pr(cfg);
+  pr.person.set_clearance_m(2.0, 1.0);
+  pr.rig.run_ms(10);
+  pr.person.set_clearance_m(0.3, 1.0);
+  bool horn = false;
+  bool stop = false;
+  for (int i = 0; i < 1500; ++i) {
+    pr.rig.step_ms();
+    horn |= (pr.person.joystick().buttons & marca::hal::kButtonHorn) != 0;
+    stop |= (pr.person.joystick().buttons & marca::hal::kButtonStop) != 0;
+  }
+  EXPECT_EQ(pr.person.counters().alerts, 1u);
+  EXPECT_TRUE(horn);
+  EXPECT_FALSE(stop);
+  // Guiding, the person steers clear instead: the same approach is no alert.
+  pr.person.set_guide_path({{100.0, 0.0}});
+  pr.prompt(hmi::PromptKind::kGuide, 0);
+  pr.rig.run_ms(1000);
+  ASSERT_TRUE(pr.person.guiding());
+  pr.person.set_clearance_m(2.0, 1.0);
+  pr.rig.run_ms(10);
+  pr.person.set_clearance_m(0.3, 1.0);
+  pr.rig.run_ms(1500);
+  EXPECT_EQ(pr.person.counters().alerts, 1u);
+}
+
 TEST(Person, SayingStopPausesGuidingUntilResumeAndCancelDropsIt) {
   hu::PersonConfig cfg{};
   cfg.commands = {{3.0, hmi::UserCommandKind::kStop, hmi::kNoPlace, "stop"},
