@@ -241,6 +241,11 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
                  "Change a learner default, KEY=VALUE (repeatable; e.g. spread_pessimism=2; docs/experiment.md "
                  "lists the keys). Recorded in results.json")
       ->expected(1, -1);
+  sub.add_option("--warm-start", c.warm_start,
+                 "Start every learner from the table saved in DIR/<policy> (e.g. by --save-tables) instead of "
+                 "the prior");
+  sub.add_option("--save-tables", c.save_tables,
+                 "Save each learner's table after its training episodes to DIR/seed-<S>/<policy>");
   sub.add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
   sub.add_flag("--quiet", c.quiet, "No progress on stderr");
   sub.add_flag("--require-pass", c.require_pass, "Exit 1 when a goal check fails");

@@ -29,6 +29,16 @@ class LearnerPolicy final : public Policy {
   }
   void set_evaluation(bool on) noexcept override { slot_.learner().set_frozen(on); }
   void end_episode() noexcept override { slot_.learner().end_episode(); }
+  bool load_table(const std::string& path, std::string& error) override {
+    const learning::PersistResult r = slot_.learner().load(path);
+    if (!r.ok) error = "--warm-start: " + r.message;
+    return r.ok;
+  }
+  bool save_table(const std::string& path, std::string& error) override {
+    const learning::PersistResult r = slot_.learner().save(path);
+    if (!r.ok) error = "--save-tables: " + r.message;
+    return r.ok;
+  }
 
  private:
   learning::LearnerSlot slot_{};

@@ -56,7 +56,8 @@ json config_json(const ExperimentConfig& c) {
               {"worlds", c.worlds},
               {"max_episode_s", c.max_episode_s},
               {"fig7_states", states},
-              {"learner_set", c.learner_set}};
+              {"learner_set", c.learner_set},
+              {"warm_start", c.warm_start}};
 }
 
 template <typename T>
@@ -138,6 +139,8 @@ bool config_from_json(const json& j, ExperimentConfig& c, std::string& error, co
   // Optional: shards written before --learner-set ran the defaults.
   c.learner_set.clear();
   if (j.contains("learner_set") && !get(j, "learner_set", c.learner_set, error, where)) return false;
+  c.warm_start.clear();
+  if (j.contains("warm_start") && !get(j, "warm_start", c.warm_start, error, where)) return false;
   if (states.size() != 2 || !parse_fig7_states(states[0] + "/" + states[1], c.fig7_states, error)) {
     error = where + ": bad fig7_states" + (error.empty() ? "" : " (" + error + ")");
     return false;

@@ -2,6 +2,7 @@
 // fresh policy through its episodes, with a recording wrapper around the
 // selector for the state visits and the Fig 7 Q samples (experiment.hpp).
 #include <algorithm>
+#include <filesystem>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -121,6 +122,16 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
       return;
     }
     rec.learns = policy->learns();
+    const auto fail = [&](const std::string& why) {
+      std::lock_guard<std::mutex> lk(mu);
+      if (first_error.empty()) first_error = why;
+      failed = true;
+    };
+    if (rec.learns && !cfg.warm_start.empty() &&
+        !policy->load_table((std::filesystem::path(cfg.warm_start) / rec.policy).string(), perr)) {
+      fail(perr);
+      return;
+    }
     RecordingSelector sel(*policy, rec, fig7);
     const std::size_t pi = static_cast<std::size_t>(
         std::find(cfg.policies.begin(), cfg.policies.end(), rec.policy) - cfg.policies.begin());
@@ -157,6 +168,19 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
         rec.final_q.assign(kNavStates, std::array<double, 3>{});
         for (std::size_t k = 0; k < kNavStates; ++k) {
           for (std::size_t a = 0; a < 3; ++a) rec.final_q[k][a] = policy->q(k, a);
+        }
+        if (!cfg.save_tables.empty()) {
+          const std::filesystem::path dir = std::filesystem::path(cfg.save_tables) / ("seed-" + std::to_string(rec.seed));
+          std::error_code ec;
+          std::filesystem::create_directories(dir, ec);
+          if (ec) {
+            fail("--save-tables: cannot create " + dir.string() + ": " + ec.message());
+            return;
+          }
+          if (!policy->save_table((dir / rec.policy).string(), perr)) {
+            fail(perr);
+            return;
+          }
         }
       }
       ProgressEvent ev;

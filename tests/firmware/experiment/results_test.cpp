@@ -118,6 +118,49 @@ TEST(ExperimentMerge, FilesOfShardsMergeToTheSameResultsJson) {
   EXPECT_EQ(slurp(out.out_dir + "/results.json"), slurp(whole + "/results.json"));
 }
 
+// --save-tables writes each learner's table after training; --warm-start
+// starts every learner from such a table instead of the prior, so a learner
+// that ran one episode from it still holds what the long run learnt in every
+// state that episode did not visit. A missing table is an error naming it.
+TEST(ExperimentWarmStart, LearnersResumeTheSavedTables) {
+  const std::string dir = tmp_dir("warm");
+  ExperimentConfig c = small_config();
+  c.seeds = 1;
+  c.policies = {"q-learning", "intuitive"};
+  c.save_tables = dir;
+  const ShardFile cold = run_one(c);
+  EXPECT_TRUE(fs::exists(dir + "/seed-11/q-learning.a") || fs::exists(dir + "/seed-11/q-learning.b"));
+  EXPECT_FALSE(fs::exists(dir + "/seed-11/intuitive.a"));  // the rule has no table
+  ExperimentConfig one = small_config();
+  one.seeds = 1;
+  one.policies = {"q-learning"};
+  one.episodes = 1;
+  one.eval_episodes = 0;
+  const ShardFile fresh = run_one(one);
+  one.warm_start = dir + "/seed-11";
+  const ShardFile warm = run_one(one);
+  ASSERT_EQ(cold.runs[0].policy, "q-learning");
+  const auto& q40 = cold.runs[0].final_q;
+  const auto& q1 = fresh.runs[0].final_q;
+  const auto& qw = warm.runs[0].final_q;
+  ASSERT_EQ(q40.size(), kNavStates);
+  ASSERT_EQ(qw.size(), kNavStates);
+  std::size_t resumed = 0;
+  for (std::size_t k = 0; k < kNavStates; ++k) {
+    if (q40[k] != q1[k] && qw[k] == q40[k]) ++resumed;
+  }
+  EXPECT_GT(resumed, 5U);  // 0 when the table was not loaded (then qw == q1)
+  // The warm start is part of the configuration: it never merges with a cold run.
+  EXPECT_NE(shard_to_json(warm)["config"].dump(), shard_to_json(fresh)["config"].dump());
+  one.warm_start = dir + "/seed-99";
+  testing::FakeRunner runner;
+  ShardFile s;
+  std::string err;
+  EXPECT_FALSE(run_shard(one, runner, &make_policy, {}, s, err));
+  EXPECT_NE(err.find("--warm-start"), std::string::npos) << err;
+  EXPECT_NE(err.find("seed-99/q-learning"), std::string::npos) << err;
+}
+
 TEST(ExperimentMerge, RefusesIncompleteDuplicateOrMixedShards) {
   std::vector<ShardFile> parts;
   for (std::size_t i = 0; i < 3; ++i) {

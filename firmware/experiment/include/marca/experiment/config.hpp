@@ -81,6 +81,13 @@ struct ExperimentConfig {
   // given (--learner-set; apply_learner_setting() lists the keys). Part of
   // the recorded configuration, so shards run with other settings never merge.
   std::vector<std::string> learner_set;
+  // Every learner starts from the table saved at `<warm_start>/<policy>`
+  // (.a / .b) instead of the prior: a chair that ships with a table learnt
+  // elsewhere. Empty: the prior. Part of the recorded configuration.
+  std::string warm_start;
+  // Each learner's table after its training episodes is saved to
+  // `<save_tables>/seed-<S>/<policy>` (a folder --warm-start reads). Empty: none.
+  std::string save_tables;
 };
 
 // Everything else that can be wrong with a config (ranges, duplicates).

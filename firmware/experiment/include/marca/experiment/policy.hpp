@@ -30,6 +30,11 @@ class Policy {
   virtual void set_evaluation(bool on) noexcept = 0;
   // After every episode (SARSA closes its pending transition).
   virtual void end_episode() noexcept = 0;
+  // A learner's table from / to the crash-safe files `<path>.a` / `<path>.b`
+  // (docs/learning.md, "Persistence"); the rule has none and does nothing.
+  // False with `error` naming the file and what was wrong.
+  [[nodiscard]] virtual bool load_table(const std::string&, std::string&) { return true; }
+  [[nodiscard]] virtual bool save_table(const std::string&, std::string&) { return true; }
 };
 
 // "q-learning", "sarsa", "double-q", "ucb" (marca::learning with the
