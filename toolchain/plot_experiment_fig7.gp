@@ -12,6 +12,8 @@ set key outside right
 set xlabel "episode"
 set ylabel "Q"
 set xrange [0.5:episodes + 0.5]
+# Headroom: a flat line at the top or bottom of the data must not hide in the border.
+set offsets 0, 0, graph 0.06, graph 0.06
 if (eval_start < episodes) {
   set arrow 1 from eval_start, graph 0 to eval_start, graph 1 nohead dt 3 lc rgb "#555555"
 }
