@@ -2,9 +2,9 @@
 // fresh policy through its episodes, with a recording wrapper around the
 // selector for the state visits and the Fig 7 Q samples (experiment.hpp).
 #include <algorithm>
-#include <filesystem>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 

@@ -338,8 +338,8 @@ struct SimSide {
     bus.step(now_ns);  // the controller's frames of the last cycle reach the devices
     person.set_pose(world.pose());
     // The occupant watches the walkers (not the walls they know): a walker
-    // the chair closes in on makes them press the stop button, the sooner the
-    // more tired they are (docs/sim-devices.md, "Alerts").
+    // the chair closes in on makes them sound the horn (an alert the Sentry
+    // counts), the sooner the more tired they are (docs/sim-devices.md, "Alerts").
     if (now_ns % kPersonWatchNs == 0) person.set_clearance_m(world.people_clearance_m(), world.twist().vx_mps);
     person.step(now_ns);
     if (hold_deadman) {
