@@ -94,8 +94,7 @@ Result<Scenario> load_scenario(const std::string& path) {
     const YAML::Node root = doc.load();
     doc.only_keys(root,
                   {"name", "description", "map", "places", "start", "goal", "seed", "duration_s", "battery_soc_pct",
-                   "occupant_fatigue",
-                   "commands", "people", "doors", "faults"},
+                   "occupant_fatigue", "commands", "people", "doors", "faults"},
                   "the scenario file");
     s.name = doc.text(root, "name");
     s.description = doc.text_or(root, "description", "");

@@ -83,8 +83,7 @@ double DoubleQ::value(std::size_t s, std::size_t a) const noexcept {
 
 double DoubleQ::spread_target(double r, std::size_t next, double discount) const noexcept {
   double best = -std::numeric_limits<double>::infinity();
-  for (std::size_t b = 0; b < action_count(); ++b) best = std::max(best, value(next, b));
-  if (!std::isfinite(best)) best = 0.0;
+  for (std::size_t b = 0; b < action_count(); ++b) best = std::max(best, value(next, b));  // >= 1 action: learn_action checked
   return 2.0 * r + discount * best;
 }
 

@@ -130,9 +130,9 @@ bool apply_learner_setting(learning::LearnerConfig& cfg, std::string_view text, 
     cfg.discount_per_decision = v == 1.0;
     return true;
   }
-  return fail("unknown key \"" + key +
-              "\" (known: gamma, omega, epsilon0, epsilon_min, epsilon_decay, ucb_c, pessimism, spread_pessimism, "
-              "spread_prior_sd, spread_prior_weight, hold_max_rewards, discount_per_decision)");
+  std::string known;
+  for (const Key& k : kKeys) known += std::string(k.name) + ", ";
+  return fail("unknown key \"" + key + "\" (known: " + known + "hold_max_rewards, discount_per_decision)");
 }
 
 bool learner_config_with(const std::vector<std::string>& settings, learning::LearnerConfig& out, std::string& error) {

@@ -74,6 +74,18 @@ class RecordingSelector final : public cas::SmartSelector {
   std::uint32_t episode_{0};
 };
 
+// --save-tables: the learner's table to DIR/seed-S/POLICY (.a / .b).
+bool save_table_of(const std::string& root, const RunRecord& rec, Policy& policy, std::string& error) {
+  const std::filesystem::path dir = std::filesystem::path(root) / ("seed-" + std::to_string(rec.seed));
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    error = "--save-tables: cannot create " + dir.string() + ": " + ec.message();
+    return false;
+  }
+  return policy.save_table((dir / rec.policy).string(), error);
+}
+
 struct Chain {
   std::size_t run;  // index into ShardFile::runs
 };
@@ -111,22 +123,22 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
   std::size_t done = 0;
   std::vector<std::pair<double, std::size_t>> sums(cfg.policies.size(), {0.0, 0});
 
+  // The first error of any chain is the run's; every chain stops at the next episode.
+  const auto fail = [&](const std::string& why) {
+    std::lock_guard<std::mutex> lk(mu);
+    if (first_error.empty()) first_error = why;
+    failed = true;
+  };
+
   auto run_chain = [&](std::size_t ri) {
     RunRecord& rec = out.runs[ri];
     std::string perr;
     std::unique_ptr<Policy> policy = factory(rec.policy, rec.seed, perr);
     if (!policy) {
-      std::lock_guard<std::mutex> lk(mu);
-      if (first_error.empty()) first_error = perr;
-      failed = true;
+      fail(perr);
       return;
     }
     rec.learns = policy->learns();
-    const auto fail = [&](const std::string& why) {
-      std::lock_guard<std::mutex> lk(mu);
-      if (first_error.empty()) first_error = why;
-      failed = true;
-    };
     if (rec.learns && !cfg.warm_start.empty() &&
         !policy->load_table((std::filesystem::path(cfg.warm_start) / rec.policy).string(), perr)) {
       fail(perr);
@@ -143,9 +155,7 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
       const EpisodeOutcome o = runner.run(EpisodeSpec{rec.policy, rec.seed, e, eval}, sel);
       policy->end_episode();
       if (!o.ok) {
-        std::lock_guard<std::mutex> lk(mu);
-        if (first_error.empty()) first_error = o.error.empty() ? "an episode failed without a reason" : o.error;
-        failed = true;
+        fail(o.error.empty() ? "an episode failed without a reason" : o.error);
         return;
       }
       EpisodeRecord er;
@@ -169,18 +179,9 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
         for (std::size_t k = 0; k < kNavStates; ++k) {
           for (std::size_t a = 0; a < 3; ++a) rec.final_q[k][a] = policy->q(k, a);
         }
-        if (!cfg.save_tables.empty()) {
-          const std::filesystem::path dir = std::filesystem::path(cfg.save_tables) / ("seed-" + std::to_string(rec.seed));
-          std::error_code ec;
-          std::filesystem::create_directories(dir, ec);
-          if (ec) {
-            fail("--save-tables: cannot create " + dir.string() + ": " + ec.message());
-            return;
-          }
-          if (!policy->save_table((dir / rec.policy).string(), perr)) {
-            fail(perr);
-            return;
-          }
+        if (!cfg.save_tables.empty() && !save_table_of(cfg.save_tables, rec, *policy, perr)) {
+          fail(perr);
+          return;
         }
       }
       ProgressEvent ev;
