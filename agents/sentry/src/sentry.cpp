@@ -15,6 +15,10 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Below these the motion counts as straight / as turning on the spot.
 constexpr double kStraightOmega = 1e-3;
 constexpr double kStillSpeed = 1e-3;
+// The rear-swing check's sampling: outline and arc in steps of at most this
+// (half a map cell), at most this many pieces per edge and per turn.
+constexpr double kRearSwingStepM = 0.025;
+constexpr int kRearSwingMaxPieces = 48;
 
 constexpr std::array<Reflex, kReflexCount> kAllReflexes{
     kReflexObstacle, kReflexCollision, kReflexLaserStale, kReflexLaserStuck,
@@ -78,35 +82,48 @@ bool rear_swing_blocked(const SentryConfig& c, const Pose& pose, const Twist& cm
   const double omega = cmd.omega_rad_s;
   if (std::fabs(omega) < kStraightOmega) return false;
   const Footprint& f = c.footprint;
-  const double hw = f.half_width_m + c.contact_margin_m;
-  const double rear = f.rear_m + c.contact_margin_m;
-  // The rear half's outline: the rear edge and the sides back from the axle.
-  constexpr std::size_t kPoints = 7;
-  const std::array<std::array<double, 2>, kPoints> body{{{-rear, hw}, {-rear, 0.0}, {-rear, -hw},
-                                                         {-rear / 2.0, hw}, {-rear / 2.0, -hw},
-                                                         {0.0, hw}, {0.0, -hw}}};
-  // Rotation about the instantaneous centre (0, v / omega), in steps up to the horizon.
+  const double hw = f.half_width_m + c.rear_swing_margin_m;
+  const double rear = f.rear_m + c.rear_swing_margin_m;
+  // The rear half's outline (the rear edge and both sides back from the
+  // axle), sampled every kRearSwingStepM or closer, and the turn in steps that
+  // move its farthest point no more than that: a wall's corner cannot slip
+  // between two samples (half a 0.05 m cell). Both counts are capped, so the
+  // check is bounded whatever the configuration.
+  const auto pieces = [](double length) noexcept {
+    const double n = std::ceil(length / kRearSwingStepM);
+    return static_cast<int>(std::clamp(n, 1.0, static_cast<double>(kRearSwingMaxPieces)));
+  };
+  const int n_side = pieces(rear);
+  const int n_back = pieces(2.0 * hw);
+  // Rotation about the instantaneous centre (0, v / omega), up to the horizon.
   const double icr_y = cmd.v_mps / omega;
-  constexpr int kSteps = 6;
   const double turn = omega * c.rear_swing_horizon_s;
+  const double reach = std::hypot(rear, std::fabs(icr_y) + hw);
+  const int steps = pieces(std::fabs(turn) * reach);
   const double ct = std::cos(pose.theta_rad);
   const double st = std::sin(pose.theta_rad);
-  for (int k = 1; k <= kSteps; ++k) {
-    const double a = turn * static_cast<double>(k) / kSteps;
+  const auto hits = [&](double px0, double py0, double ca, double sa) noexcept {
+    // Chair frame after turning by a about the ICR, then the world frame.
+    const double py = py0 - icr_y;
+    const double qx = ca * px0 - sa * py;
+    const double qy = sa * px0 + ca * py + icr_y;
+    const double wx = pose.x_m + ct * qx - st * qy;
+    const double wy = pose.y_m + st * qx + ct * qy;
+    std::uint32_t col = 0;
+    std::uint32_t row = 0;
+    return c.map->to_cell(wx, wy, col, row) && c.map->occupied(col, row);
+  };
+  for (int k = 1; k <= steps; ++k) {
+    const double a = turn * static_cast<double>(k) / static_cast<double>(steps);
     const double ca = std::cos(a);
     const double sa = std::sin(a);
-    for (const auto& p : body) {
-      // Chair frame after turning by a about the ICR.
-      const double px = p[0];
-      const double py = p[1] - icr_y;
-      const double qx = ca * px - sa * py;
-      const double qy = sa * px + ca * py + icr_y;
-      // World frame.
-      const double wx = pose.x_m + ct * qx - st * qy;
-      const double wy = pose.y_m + st * qx + ct * qy;
-      std::uint32_t col = 0;
-      std::uint32_t row = 0;
-      if (c.map->to_cell(wx, wy, col, row) && c.map->occupied(col, row)) return true;
+    for (int i = 0; i <= n_side; ++i) {
+      const double x = -rear * static_cast<double>(i) / static_cast<double>(n_side);
+      if (hits(x, hw, ca, sa) || hits(x, -hw, ca, sa)) return true;
+    }
+    for (int i = 1; i < n_back; ++i) {
+      const double y = -hw + 2.0 * hw * static_cast<double>(i) / static_cast<double>(n_back);
+      if (hits(-rear, y, ca, sa)) return true;
     }
   }
   return false;

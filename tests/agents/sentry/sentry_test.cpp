@@ -469,6 +469,45 @@ TEST(SentryGeometry, RearSwingIntoAMappedWallIsStopped) {
   EXPECT_EQ(s.counters().rear_swing_stops, 1U);
 }
 
+// The doorway a reactive chair collided in (rule-reactive, seed 7, episode
+// 14, before the fix): a 1.0 m door in a 0.2 m wall along y = 10, the chair
+// just through it and turning left toward the corridor. The jamb's face
+// (x = 3.5) met the right side of the footprint 0.05 m ahead of its rear
+// corner, between the seven points the check used to sample: the turn went
+// on into the frame. The outline is now sampled densely enough that no
+// cell corner slips between two samples.
+struct DoorMap {
+  std::vector<std::int8_t> cells;
+  world::GridView grid;
+  DoorMap() : cells(120 * 240, 0) {  // 6 m x 12 m, 0.05 m cells
+    for (std::uint32_t row = 198; row < 202; ++row) {  // y from 9.90 to 10.10
+      for (std::uint32_t col = 0; col < 120; ++col) {
+        const double x = (col + 0.5) * 0.05;
+        if (x < 2.5 || x > 3.5) cells[row * 120 + col] = 100;
+      }
+    }
+    grid.width = 120;
+    grid.height = 240;
+    grid.resolution_m = 0.05;
+    grid.cells = cells.data();
+  }
+};
+
+TEST(SentryGeometry, RearSwingCatchesAJambBetweenTheOldSamplePoints) {
+  DoorMap m;
+  SentryConfig c;
+  c.footprint.front_m = 0.60;
+  c.footprint.rear_m = 0.50;
+  c.map = &m.grid;
+  // 0.1 s before the contact, as the trace had it.
+  EXPECT_TRUE(rear_swing_blocked(c, Pose{2.9855, 10.3352, 1.9096}, Twist{0.176, 0.8}));
+  // The same turn in the middle of the corridor, and the turn away: free.
+  EXPECT_FALSE(rear_swing_blocked(c, Pose{3.0, 11.0, 1.9096}, Twist{0.176, 0.8}));
+  EXPECT_FALSE(rear_swing_blocked(c, Pose{3.0, 10.3, 1.5708}, Twist{0.0, 0.0}));
+  // A turn about a far ICR (a wide arc) is still bounded and still sees the jamb.
+  EXPECT_TRUE(rear_swing_blocked(c, Pose{2.9855, 10.3352, 1.9096}, Twist{1.0, 0.2}));
+}
+
 // A person the chair drove past and who stopped beside its rear: the laser
 // saw them, then lost them behind its field of view. The Sentry remembers
 // where, and a turn that would swing the rear into them is stopped; the turn

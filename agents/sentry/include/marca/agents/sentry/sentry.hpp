@@ -62,6 +62,11 @@ struct SentryConfig {
   // through cells the map knows are walls or door frames. Null: not checked.
   const world::GridView* map{nullptr};
   double rear_swing_horizon_s{0.4};  // the turn checked ahead: reaction plus braking, with margin
+  // The rear swing is judged at the localised pose against the map, so its
+  // margin covers the localisation's error as well as contact: 0.08 m (a
+  // `good` estimate has sigma_xy < 0.10 m; 5 cm errors are normal in the
+  // simulated missions, and 0.02 m let a turn out of a doorway hit the jamb).
+  double rear_swing_margin_m{0.08};
   // Short-term memory of what the laser saw beside the chair and can no
   // longer see (a person who stopped beside it, now behind the field of
   // view): returns within memory_radius_m of the axle, near the edges of the
