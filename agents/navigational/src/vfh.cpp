@@ -36,16 +36,14 @@ std::size_t VfhPlus::sector_of(double angle_rad) noexcept {
 }
 
 void VfhPlus::reset() noexcept {
-  polar_.fill(0.0);
-  binary_.fill(false);
-  masked_.fill(false);
+  wide_ = Histogram{};
+  narrow_ = Histogram{};
   previous_rad_ = 0.0;
 }
 
-VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double speed_mps) noexcept {
-  VfhResult out;
-  polar_.fill(0.0);
-  const double r_rs = cfg_.robot_radius_m + cfg_.safety_m;
+void VfhPlus::build(const hal::LaserScan& scan, double r_rs, double slack_rad, double speed_mps,
+                    Histogram& h) const noexcept {
+  h.polar.fill(0.0);
   // Turning circles of the mask (VFH+ step 3), centres at (0, +-r) from the
   // robot centre; a slow chair turns on the spot and masks nothing.
   const double r_turn = std::fabs(speed_mps) / cfg_.omega_max_rad_s;
@@ -71,8 +69,8 @@ VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double spee
     const std::size_t span = static_cast<std::size_t>(std::ceil(2.0 * gamma / kSectorRad)) + 1;
     for (std::size_t k = 0; k <= span && k < kVfhSectors; ++k) {
       const std::size_t s = (lo + k) % kVfhSectors;
-      if (std::fabs(wrap(sector_angle(s) - beta)) <= gamma + kSectorRad / 2.0) {
-        polar_[s] = std::max(polar_[s], m);
+      if (std::fabs(wrap(sector_angle(s) - beta)) <= gamma + slack_rad) {
+        h.polar[s] = std::max(h.polar[s], m);
       }
     }
     if (m > cfg_.tau_high && r_turn > 0.0) {
@@ -86,26 +84,28 @@ VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double spee
   for (std::size_t k = 0; k < kVfhSectors; ++k) {
     const double ang = sector_angle(k);
     if (std::fabs(ang) > cfg_.fov_half_rad) {
-      binary_[k] = true;  // unseen is not free
-    } else if (polar_[k] > cfg_.tau_high) {
-      binary_[k] = true;
-    } else if (polar_[k] < cfg_.tau_low) {
-      binary_[k] = false;
+      h.binary[k] = true;  // unseen is not free
+    } else if (h.polar[k] > cfg_.tau_high) {
+      h.binary[k] = true;
+    } else if (h.polar[k] < cfg_.tau_low) {
+      h.binary[k] = false;
     }  // else: keep the previous value (hysteresis)
-    masked_[k] = binary_[k] || ang > phi_left || ang < phi_right;
+    h.masked[k] = h.binary[k] || ang > phi_left || ang < phi_right;
   }
+}
 
+VfhPlus::Choice VfhPlus::choose(const Histogram& h, double goal_rad) const noexcept {
   // Valleys: runs of free sectors (the rear is never free, so no wrap-around).
+  Choice out;
   const std::size_t goal_k = sector_of(goal_rad);
   const std::size_t ahead_k = sector_of(0.0);
   const std::size_t prev_k = sector_of(previous_rad_);
   double best_cost = 1e18;
-  std::size_t best = kVfhSectors;
   std::size_t k = 0;
   while (k < kVfhSectors) {
-    if (masked_[k]) { ++k; continue; }
+    if (h.masked[k]) { ++k; continue; }
     const std::size_t kr = k;
-    while (k < kVfhSectors && !masked_[k]) ++k;
+    while (k < kVfhSectors && !h.masked[k]) ++k;
     const std::size_t kl = k - 1;
     ++out.valleys;
     std::array<std::size_t, 3> cand{};
@@ -125,22 +125,55 @@ VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double spee
                           cfg_.mu_previous * sector_distance(cand[c], prev_k);
       if (cost < best_cost) {
         best_cost = cost;
-        best = cand[c];
+        out.ok = true;
+        out.sector = cand[c];
+        // A candidate at the goal sector steers at the goal itself, not the
+        // sector centre; a narrow valley's candidate is its middle (an even
+        // width has it on a sector border).
+        out.direction_rad = cand[c] == goal_k && width > cfg_.wide_valley ? wrap(goal_rad)
+                            : width <= cfg_.wide_valley
+                                ? 0.5 * (sector_angle(kr) + sector_angle(kl))
+                                : sector_angle(cand[c]);
       }
     }
   }
-  if (best == kVfhSectors) {
+  if (out.ok) out.goal_gap_rad = std::fabs(wrap(out.direction_rad - goal_rad));
+  return out;
+}
+
+VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double speed_mps) noexcept {
+  VfhResult out;
+  // The full histogram marks every sector the enlarged interval touches; the
+  // narrow one, VFH+'s own rule, the sectors whose centre lies in it (its
+  // radius keeps 5 cm beyond the half width).
+  build(scan, cfg_.robot_radius_m + cfg_.safety_m, kSectorRad / 2.0, speed_mps, wide_);
+  Choice c = choose(wide_, goal_rad);
+  const Histogram* used = &wide_;
+  if (cfg_.narrow_radius_m > 0.0 && cfg_.narrow_radius_m < cfg_.robot_radius_m + cfg_.safety_m) {
+    // The fallback's histogram is kept every step, so its hysteresis is
+    // current when it is needed.
+    build(scan, cfg_.narrow_radius_m, 0.0, speed_mps, narrow_);
+    const Choice n = choose(narrow_, goal_rad);
+    if (n.ok && (!c.ok || c.goal_gap_rad - n.goal_gap_rad >= cfg_.narrow_gain_rad)) {
+      c = n;
+      used = &narrow_;
+      out.narrow = true;
+    }
+  }
+  out.valleys = c.valleys;
+  out.candidates = c.candidates;
+  if (!c.ok) {
     previous_rad_ = 0.0;
     return out;  // no free direction: stand still
   }
   out.ok = true;
-  // A candidate at the goal sector steers at the goal itself, not the sector centre.
-  out.direction_rad = best == goal_k ? wrap(goal_rad) : sector_angle(best);
+  out.direction_rad = c.direction_rad;
   previous_rad_ = out.direction_rad;
   // Speed falls with the obstacle density along the chosen direction and with the turn.
-  const double density = std::min(polar_[best], cfg_.d_max_m) / cfg_.d_max_m;
+  const double density = std::min(used->polar[c.sector], cfg_.d_max_m) / cfg_.d_max_m;
   const double turn = std::min(1.0, std::fabs(out.direction_rad) / (kPi / 2.0));
   out.v_mps = cfg_.v_max_mps * (1.0 - density) * (1.0 - turn);
+  if (out.narrow) out.v_mps = std::min(out.v_mps, cfg_.narrow_v_max_mps);
   out.omega_rad_s = std::clamp(cfg_.k_omega * out.direction_rad, -cfg_.omega_max_rad_s, cfg_.omega_max_rad_s);
   return out;
 }

@@ -108,6 +108,77 @@ TEST(Vfh, DrivesAroundABox) {
   EXPECT_GT(min_clear, 0.35);  // the chair's half width: no contact
 }
 
+// A 1.0 m door in a 0.2 m wall 2 m ahead of the start: the full enlargement (0.55 m)
+// closes it, the narrow-passage fallback (0.40 m) finds it and drives it slowly.
+std::vector<Wall> door_wall() {
+  std::vector<Wall> w;
+  add_rect(w, 2.0, -30.0, 2.2, -0.5);  // long: no way around
+  add_rect(w, 2.0, 0.5, 2.2, 30.0);
+  return w;
+}
+
+TEST(Vfh, NarrowFallbackOpensAOneMetreDoor) {
+  const std::vector<Wall> w = door_wall();
+  VfhPlus vfh;
+  const VfhResult r = vfh.step(cast(Pose2{0.5, 0.0, 0.0}, w), 0.0, 0.2);
+  EXPECT_TRUE(vfh.masked()[VfhPlus::sector_of(0.0)]);  // closed to the full enlargement
+  ASSERT_TRUE(r.ok);
+  EXPECT_TRUE(r.narrow);
+  EXPECT_LT(std::fabs(r.direction_rad), 5 * kDeg);
+  EXPECT_LE(r.v_mps, vfh.config().narrow_v_max_mps);
+  // The fallback off: no way through.
+  VfhConfig off;
+  off.narrow_radius_m = 0.0;
+  VfhPlus wide(off);
+  const VfhResult rw = wide.step(cast(Pose2{0.5, 0.0, 0.0}, w), 0.0, 0.2);
+  EXPECT_FALSE(rw.narrow);
+  if (rw.ok) {
+    EXPECT_GT(std::fabs(rw.direction_rad), 30 * kDeg);
+  }
+}
+
+struct DoorRun {
+  bool arrived{false};
+  bool contact{false};
+  bool narrow_used{false};
+  double min_clearance_m{1e9};
+  double max_v_in_door_mps{0.0};
+};
+
+DoorRun drive_through_door(const VfhConfig& cfg) {
+  const std::vector<Wall> w = door_wall();
+  const Point2 goal{4.5, 0.0};
+  Pose2 p{0.0, 0.15, 0.1};  // a little off the door's axis and turned
+  VfhPlus vfh(cfg);
+  DoorRun out;
+  double speed = 0.0;
+  for (int k = 0; k < 1500 && !out.arrived; ++k) {
+    const Point2 g = to_chair(p, goal);
+    const VfhResult r = vfh.step(cast(p, w, static_cast<std::uint32_t>(k)), std::atan2(g.y_m, g.x_m), speed);
+    out.narrow_used = out.narrow_used || r.narrow;
+    speed = r.v_mps;
+    testing::integrate(p, r.v_mps, r.omega_rad_s, 0.05);
+    out.min_clearance_m = std::min(out.min_clearance_m, testing::footprint_clearance(p, w, out.contact));
+    if (p.x_m > 1.0 && p.x_m < 1.9) out.max_v_in_door_mps = std::max(out.max_v_in_door_mps, r.v_mps);
+    out.arrived = std::hypot(goal.x_m - p.x_m, goal.y_m - p.y_m) < 0.3;
+  }
+  return out;
+}
+
+TEST(Vfh, DrivesThroughAOneMetreDoorOnlyWithTheNarrowFallback) {
+  const DoorRun r = drive_through_door(VfhConfig{});
+  EXPECT_TRUE(r.arrived);
+  EXPECT_TRUE(r.narrow_used);
+  EXPECT_FALSE(r.contact);
+  EXPECT_GT(r.min_clearance_m, 0.05);
+  EXPECT_LE(r.max_v_in_door_mps, VfhConfig{}.narrow_v_max_mps + 1e-9);
+  VfhConfig off;
+  off.narrow_radius_m = 0.0;
+  const DoorRun w = drive_through_door(off);
+  EXPECT_FALSE(w.arrived);
+  EXPECT_FALSE(w.narrow_used);
+}
+
 TEST(PurePursuit, ConvergesOnAStraightLine) {
   PurePursuit pp;
   const std::array<Point2, 2> line{Point2{0, 0}, Point2{10, 0}};

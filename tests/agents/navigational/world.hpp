@@ -2,6 +2,7 @@
 // from a chair pose, and unicycle integration of (v, omega).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -60,6 +61,36 @@ inline double distance(const Wall& w, double x, double y) {
   double t = l2 > 0 ? ((x - w.a.x_m) * dx + (y - w.a.y_m) * dy) / l2 : 0.0;
   t = std::fmax(0.0, std::fmin(1.0, t));
   return std::hypot(x - (w.a.x_m + t * dx), y - (w.a.y_m + t * dy));
+}
+
+// The chair's footprint (0.60 m ahead of the axle, 0.50 m behind, 0.70 m
+// wide) against the walls: the smallest distance from its outline, and
+// whether a wall corner is inside it.
+inline double footprint_clearance(const Pose2& p, const std::vector<Wall>& walls, bool& contact) {
+  const double c = std::cos(p.theta_rad);
+  const double s = std::sin(p.theta_rad);
+  double best = 1e9;
+  for (int i = 0; i <= 110; ++i) {
+    const double x = -0.50 + 0.01 * i;
+    for (const double y : {-0.35, 0.35}) {
+      for (const Wall& e : walls) best = std::min(best, distance(e, p.x_m + c * x - s * y, p.y_m + s * x + c * y));
+    }
+  }
+  for (int i = 0; i <= 70; ++i) {
+    const double y = -0.35 + 0.01 * i;
+    for (const double x : {-0.50, 0.60}) {
+      for (const Wall& e : walls) best = std::min(best, distance(e, p.x_m + c * x - s * y, p.y_m + s * x + c * y));
+    }
+  }
+  for (const Wall& e : walls) {
+    const double dx = e.a.x_m - p.x_m;
+    const double dy = e.a.y_m - p.y_m;
+    const double x = c * dx + s * dy;
+    const double y = -s * dx + c * dy;
+    if (x >= -0.50 && x <= 0.60 && std::fabs(y) <= 0.35) contact = true;
+  }
+  if (best < 0.005) contact = true;  // the outline on a wall
+  return best;
 }
 
 }  // namespace marca::agents::navigational::testing

@@ -2,7 +2,10 @@
 // single LaserScan: polar histogram with obstacles enlarged by the chair's
 // radius, binary histogram with hysteresis, masked by the turning circles the
 // current speed allows, candidate directions from the free valleys, and the
-// goal/current/previous cost. Plain class, no heap; docs/navigation.md.
+// goal/current/previous cost. When the full enlargement closes every way
+// toward the goal, a second histogram with the chair's bare half width (the
+// narrow-passage fallback) finds doorways and drives them slowly. Plain
+// class, no heap; docs/navigation.md.
 #pragma once
 
 #include <array>
@@ -34,6 +37,15 @@ struct VfhConfig {
   double v_max_mps{0.6};
   double k_omega{1.2};          // omega = k * direction
   double min_range_m{0.03};
+  // Narrow-passage fallback: a second histogram enlarged by only this much
+  // (half the 0.70 m width plus 5 cm; 0 turns the fallback off). It is used
+  // when its best direction is at least `narrow_gain_rad` nearer the goal
+  // than the full enlargement's (or the full one has none), and then the
+  // chair drives at most `narrow_v_max_mps`. With r_rs = 0.55 m a 1.0 m door
+  // is closed to VFH+ and a 1.2 m door leaves 0.1 m; with 0.40 m both are open.
+  double narrow_radius_m{0.40};
+  double narrow_gain_rad{0.35};  // 20 deg
+  double narrow_v_max_mps{0.25};
 };
 
 struct VfhResult {
@@ -43,6 +55,7 @@ struct VfhResult {
   double omega_rad_s{0.0};
   std::uint8_t valleys{0};
   std::uint8_t candidates{0};
+  bool narrow{false};          // the narrow-passage fallback chose
 };
 
 class VfhPlus {
@@ -58,17 +71,34 @@ class VfhPlus {
 
   // Inspection (tests, docs): the last histograms, sector k centred at
   // -pi + (k + 0.5) * 5 deg.
-  [[nodiscard]] const std::array<double, kVfhSectors>& polar() const noexcept { return polar_; }
-  [[nodiscard]] const std::array<bool, kVfhSectors>& binary() const noexcept { return binary_; }
-  [[nodiscard]] const std::array<bool, kVfhSectors>& masked() const noexcept { return masked_; }
+  [[nodiscard]] const std::array<double, kVfhSectors>& polar() const noexcept { return wide_.polar; }
+  [[nodiscard]] const std::array<bool, kVfhSectors>& binary() const noexcept { return wide_.binary; }
+  [[nodiscard]] const std::array<bool, kVfhSectors>& masked() const noexcept { return wide_.masked; }
+  [[nodiscard]] const std::array<bool, kVfhSectors>& narrow_masked() const noexcept { return narrow_.masked; }
   [[nodiscard]] static double sector_angle(std::size_t k) noexcept;
   [[nodiscard]] static std::size_t sector_of(double angle_rad) noexcept;
 
  private:
+  struct Histogram {
+    std::array<double, kVfhSectors> polar{};
+    std::array<bool, kVfhSectors> binary{};  // true = blocked (kept for the hysteresis)
+    std::array<bool, kVfhSectors> masked{};  // true = blocked
+  };
+  struct Choice {
+    bool ok{false};
+    double direction_rad{0.0};
+    std::size_t sector{0};
+    double goal_gap_rad{0.0};  // |direction - goal|
+    std::uint8_t valleys{0};
+    std::uint8_t candidates{0};
+  };
+  void build(const hal::LaserScan& scan, double r_rs, double slack_rad, double speed_mps,
+             Histogram& h) const noexcept;
+  [[nodiscard]] Choice choose(const Histogram& h, double goal_rad) const noexcept;
+
   VfhConfig cfg_;
-  std::array<double, kVfhSectors> polar_{};
-  std::array<bool, kVfhSectors> binary_{};   // true = blocked (kept for the hysteresis)
-  std::array<bool, kVfhSectors> masked_{};   // true = blocked
+  Histogram wide_{};
+  Histogram narrow_{};
   double previous_rad_{0.0};
 };
 
