@@ -115,6 +115,7 @@ bool ReactiveUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcep
   if (!p.has_pose) return false;
   set_goal(sh_, p, now_ms);
   vfh_.reset();
+  leaving_narrow_ = false;
   running_ = load_path(sh_, carrot_, p);
   // Only the carrot's position matters here: no corner stops, no turning on the spot.
   PursuitConfig cc = carrot_.config();
@@ -138,7 +139,16 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   sh_.target = po.done ? sh_.goal : po.lookahead;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
   const double to_target = goal_direction(sh_, sh_.target);
-  if (std::fabs(to_target) > sh_.cfg.reactive_turn_rad) {
+  // Out of a narrow passage: straight on (holding the heading it had in it)
+  // until the rear half is clear of the frame, or the way ahead closes.
+  bool exiting = false;
+  if (leaving_narrow_) {
+    const double gone = std::hypot(sh_.pose.x_m - narrow_at_.x_m, sh_.pose.y_m - narrow_at_.y_m);
+    exiting = gone < sh_.cfg.doorway_exit_m &&
+              sh_.factors.corridor_distance_m(sh_.snapshot->laser, 0.0) > sh_.cfg.doorway_exit_free_m;
+    leaving_narrow_ = exiting;
+  }
+  if (!exiting && std::fabs(to_target) > sh_.cfg.reactive_turn_rad) {
     // The carrot is beside or behind: turn on the spot toward it first. VFH+
     // only sees ahead and would pick the free valley nearest the goal sector,
     // which is often straight on, away from the route.
@@ -147,11 +157,27 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
     return SkillStatus::kRunning;
   }
   const VfhResult r = vfh_.step(sh_.snapshot->laser, to_target, sh_.speed_mps);
+  if (r.narrow) {
+    leaving_narrow_ = true;
+    narrow_at_ = Point2{sh_.pose.x_m, sh_.pose.y_m};
+    narrow_heading_rad_ = sh_.pose.theta_rad;
+  } else if (exiting) {
+    last_free_ms_ = now_ms;
+    const double err = wrap_pi(narrow_heading_rad_ - sh_.pose.theta_rad);
+    sh_.out = NavTwist{sh_.cfg.doorway_exit_v_mps, std::clamp(err, -0.15, 0.15)};
+    return SkillStatus::kRunning;
+  }
   if (r.ok) {
     last_free_ms_ = now_ms;
     sh_.out = NavTwist{r.v_mps, r.omega_rad_s};
   } else if (now_ms - last_free_ms_ > sh_.cfg.reactive_blocked_ms) {
     sh_.fail_reason = "reactive: no free direction";
+  } else {
+    // Nothing free ahead (a wall right in front, out of a doorway): turn on
+    // the spot toward the carrot, where the laser will see the way. The
+    // Sentry stops a turn that would swing the chair into something; the
+    // give-up clock runs on.
+    sh_.out = NavTwist{0.0, std::copysign(sh_.cfg.reactive_turn_rad_s, to_target)};
   }
   return SkillStatus::kRunning;
 }

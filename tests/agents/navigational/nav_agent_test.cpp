@@ -275,5 +275,72 @@ TEST(NavAgent, PlannedPathIsFollowedAndDetoursAroundANewObstacle) {
   EXPECT_FALSE(unit.detouring());
 }
 
+// The reactive unit alone through a 1.0 m door into a 1.8 m corridor whose
+// route turns right straight behind the door (Juan's office in the lab
+// world). It gets through on VFH+'s narrow-passage fallback and then drives
+// on straight until its rear half (which the laser cannot see) is out of the
+// frame before it turns. Without the doorway exit it turns in the doorway
+// and its rear swings into the jamb (there is no Sentry here to stop it).
+struct ReactiveDoorRun {
+  bool exited{false};
+  bool jamb_contact{false};
+  double max_turn_in_door_rad_s{0.0};  // |omega| while the rear half is in the door frame
+  double max_x_m{-1e9};
+};
+
+ReactiveDoorRun reactive_through_door(double doorway_exit_m) {
+  std::vector<Wall> door;
+  add_rect(door, 2.0, -30.0, 2.2, -0.5);  // the wall with the door, x 2.0..2.2
+  add_rect(door, 2.0, 0.5, 2.2, 30.0);
+  std::vector<Wall> walls = door;
+  walls.push_back({{4.0, -30.0}, {4.0, 30.0}});  // the corridor's far wall
+  NavShared sh;
+  sh.cfg.doorway_exit_m = doorway_exit_m;
+  const std::array<Point2, 4> path{Point2{0.0, 0.0}, Point2{1.5, 0.0}, Point2{3.1, 0.0}, Point2{3.1, -3.0}};
+  for (std::size_t i = 0; i < path.size(); ++i) sh.planned[i] = path[i];
+  sh.planned_count = path.size();
+  sh.planned_for = path.back();
+  ReactiveUnit unit(sh);
+  cas::SkillParams params;
+  params.action = cas::ActionKind::kGoTo;
+  params.has_pose = true;
+  params.x_m = path.back().x_m;
+  params.y_m = path.back().y_m;
+  Pose2 p{0.0, 0.05, 0.0};
+  sh.pose = p;
+  ReactiveDoorRun out;
+  if (!unit.start(params, 0)) return out;
+  hal::SensorSnapshot s;
+  // Until the chair has turned into the corridor (or touched the frame).
+  for (int k = 0; k < 600 && !out.jamb_contact && p.theta_rad > -1.0; ++k) {
+    s = agents::testing::healthy_snapshot(cast(p, walls, static_cast<std::uint32_t>(k + 1)));
+    sh.snapshot = &s;
+    sh.pose = p;
+    sh.out = NavTwist{};
+    (void)unit.step(k * 50);
+    out.exited = out.exited || unit.leaving_narrow();
+    const double rear_x = p.x_m - 0.5 * std::cos(p.theta_rad);
+    if (rear_x < 2.2 && p.x_m > 2.0) {
+      out.max_turn_in_door_rad_s = std::max(out.max_turn_in_door_rad_s, std::fabs(sh.out.omega_rad_s));
+    }
+    testing::integrate(p, sh.out.v_mps, sh.out.omega_rad_s, 0.05);
+    sh.speed_mps = sh.out.v_mps;
+    out.max_x_m = std::max(out.max_x_m, p.x_m);
+    (void)testing::footprint_clearance(p, door, out.jamb_contact);
+  }
+  return out;
+}
+
+TEST(NavAgent, ReactiveLeavesADoorwayStraightBeforeItTurns) {
+  const ReactiveDoorRun with = reactive_through_door(NavConfig{}.doorway_exit_m);
+  EXPECT_TRUE(with.exited);
+  EXPECT_FALSE(with.jamb_contact);
+  EXPECT_LE(with.max_turn_in_door_rad_s, 0.15 + 1e-9);
+  EXPECT_GT(with.max_x_m, 2.9);  // through, into the middle of the corridor
+  const ReactiveDoorRun without = reactive_through_door(0.0);
+  EXPECT_GT(without.max_turn_in_door_rad_s, 0.5);
+  EXPECT_TRUE(without.jamb_contact);
+}
+
 }  // namespace
 }  // namespace marca::agents::navigational

@@ -43,6 +43,14 @@ struct NavConfig {
   // Reactive unit: a carrot more than this off the heading is turned to on the spot.
   double reactive_turn_rad{1.2};
   double reactive_turn_rad_s{0.6};
+  // Reactive unit, leaving a narrow passage (VFH+'s narrow-passage fallback
+  // chose): the chair holds its heading and drives on slowly until it is this
+  // far past the last narrow step, while the corridor ahead is free for
+  // `doorway_exit_free_m`. The rear half of the chair, which the laser cannot
+  // see, is then out of the door frame before it turns.
+  double doorway_exit_m{0.75};
+  double doorway_exit_free_m{0.40};
+  double doorway_exit_v_mps{0.20};
   std::size_t rejoin_clear_steps{5};
   std::int64_t detour_max_ms{20'000};
   // The go-to step fails ("navigation: no progress") after this long without
@@ -97,6 +105,7 @@ class ReactiveUnit final : public cas::SkillUnit {
   [[nodiscard]] cas::SkillStatus step(std::int64_t now_ms) noexcept override;
   void cancel() noexcept override { running_ = false; }
   [[nodiscard]] VfhPlus& vfh() noexcept { return vfh_; }
+  [[nodiscard]] bool leaving_narrow() const noexcept { return leaving_narrow_; }
 
  private:
   NavShared& sh_;
@@ -104,6 +113,9 @@ class ReactiveUnit final : public cas::SkillUnit {
   PurePursuit carrot_{};  // only its lookahead point: where along the route to head
   bool running_{false};
   std::int64_t last_free_ms_{0};
+  bool leaving_narrow_{false};  // a narrow passage was driven: go on straight out of it
+  Point2 narrow_at_{};          // where the last narrow step was
+  double narrow_heading_rad_{0.0};
 };
 
 class DeliberativeUnit final : public cas::SkillUnit {
