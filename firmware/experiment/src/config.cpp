@@ -70,6 +70,15 @@ bool known_policy(std::string_view name) noexcept {
   return std::find(kPolicyNames.begin(), kPolicyNames.end(), name) != kPolicyNames.end();
 }
 
+std::string known_policies_text() {
+  std::string out;
+  for (const std::string_view n : kPolicyNames) {
+    if (!out.empty()) out += ", ";
+    out += n;
+  }
+  return out;
+}
+
 std::string policy_key(std::string_view name) {
   std::string k(name);
   std::replace(k.begin(), k.end(), '-', '_');
@@ -165,8 +174,7 @@ std::optional<std::string> validate(const ExperimentConfig& c) {
   if (c.policies.empty()) return "--policies: at least one policy";
   for (std::size_t i = 0; i < c.policies.size(); ++i) {
     if (!known_policy(c.policies[i])) {
-      return "--policies: unknown policy \"" + c.policies[i] +
-             "\" (known: q-learning, intuitive, sarsa, double-q, ucb)";
+      return "--policies: unknown policy \"" + c.policies[i] + "\" (known: " + known_policies_text() + ")";
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (c.policies[j] == c.policies[i]) return "--policies: \"" + c.policies[i] + "\" is listed twice";
@@ -224,7 +232,8 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
   sub.add_option("--out", c.out_dir, "Output folder (default out/experiment)");
   sub.add_option("--shard", a.shard_text, "Run shard I of M (seeds split round-robin), e.g. 0/4");
   sub.add_option("--policies", a.policies_text,
-                 "Comma-separated policies: q-learning,intuitive[,sarsa,double-q,ucb] (default q-learning,intuitive)");
+                 "Comma-separated policies: q-learning,intuitive[,sarsa,double-q,ucb,rule-reactive] (default "
+                 "q-learning,intuitive)");
   sub.add_option("--eval-episodes", c.eval_episodes,
                  "Greedy, frozen episodes per seed after training; the headline numbers use them (default 10; "
                  "0: the training episodes)");

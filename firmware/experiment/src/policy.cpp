@@ -7,6 +7,7 @@
 #include <string>
 
 #include "marca/agents/learning/slot.hpp"
+#include "marca/experiment/config.hpp"
 #include "marca/experiment/variant.hpp"
 
 namespace marca::experiment {
@@ -44,8 +45,23 @@ class LearnerPolicy final : public Policy {
   learning::LearnerSlot slot_{};
 };
 
+// The intuitive rule, except that a clear way drives REACTIVE.
+agents::cas::UnitChoice rule_reactive(const agents::cas::SelectorState& s, agents::cas::ActionKind a,
+                                      const std::array<agents::cas::SkillUnit*, agents::cas::kSkillUnits>& units,
+                                      const std::array<bool, agents::cas::kSkillUnits>& eligible) noexcept {
+  const agents::cas::UnitChoice c = agents::cas::intuitive_navigation_rule(s, a, units, eligible);
+  if (c.unit >= units.size() || units[c.unit] == nullptr || units[c.unit]->name() != "deliberative") return c;
+  for (std::size_t k = 0; k < units.size(); ++k) {
+    if (eligible[k] && units[k] != nullptr && units[k]->name() == "reactive") {
+      return agents::cas::UnitChoice{static_cast<std::uint8_t>(k), "clear way: reactive (rule-reactive)"};
+    }
+  }
+  return c;
+}
+
 class RulePolicy final : public Policy {
  public:
+  explicit RulePolicy(agents::cas::SelectorRule rule) noexcept : rule_(rule) {}
   agents::cas::SmartSelector& selector() noexcept override { return rule_; }
   bool learns() const noexcept override { return false; }
   double q(std::size_t, std::size_t) const noexcept override { return 0.0; }
@@ -53,7 +69,7 @@ class RulePolicy final : public Policy {
   void end_episode() noexcept override {}
 
  private:
-  agents::cas::RuleSelector rule_{agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule}};
+  agents::cas::RuleSelector rule_;
 };
 
 }  // namespace
@@ -64,10 +80,13 @@ std::unique_ptr<Policy> make_policy(std::string_view name, std::uint64_t seed, s
 
 std::unique_ptr<Policy> make_policy_with(std::string_view name, std::uint64_t seed,
                                          const learning::LearnerConfig& base, std::string& error) {
-  if (name == "intuitive") return std::make_unique<RulePolicy>();
+  if (name == "intuitive") {
+    return std::make_unique<RulePolicy>(agents::cas::SelectorRule{&agents::cas::intuitive_navigation_rule});
+  }
+  if (name == "rule-reactive") return std::make_unique<RulePolicy>(agents::cas::SelectorRule{&rule_reactive});
   auto p = std::make_unique<LearnerPolicy>();
   if (!p->init(name, seed, base)) {
-    error = "unknown policy \"" + std::string(name) + "\" (known: q-learning, intuitive, sarsa, double-q, ucb)";
+    error = "unknown policy \"" + std::string(name) + "\" (known: " + known_policies_text() + ")";
     return nullptr;
   }
   return p;

@@ -3,7 +3,7 @@
 # experiment" runs real simulated missions (label experiment, ~minutes).
 if(TARGET marca::experiment)
   marca_add_gtest(marca_experiment_test
-    SOURCES config_test.cpp stats_test.cpp results_test.cpp variant_test.cpp cli_test.cpp
+    SOURCES config_test.cpp stats_test.cpp results_test.cpp variant_test.cpp cli_test.cpp policy_test.cpp
             fuzz_replay_test.cpp fuzz_experiment_shard.cpp
     LIBS marca::experiment nlohmann_json::nlohmann_json)
   if(TARGET marca_experiment_test)

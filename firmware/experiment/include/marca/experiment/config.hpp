@@ -16,10 +16,14 @@
 
 namespace marca::experiment {
 
-// The policies the harness knows: the learners of marca::learning and the
-// paper's intuitive rule.
-inline constexpr std::array<std::string_view, 5> kPolicyNames{"q-learning", "intuitive", "sarsa", "double-q", "ucb"};
+// The policies the harness knows: the learners of marca::learning, the
+// paper's intuitive rule, and "rule-reactive", the rule with REACTIVE for a
+// clear way (a diagnostic: what REACTIVE is worth where the rule plans).
+inline constexpr std::array<std::string_view, 6> kPolicyNames{"q-learning", "intuitive", "sarsa",
+                                                              "double-q",   "ucb",       "rule-reactive"};
 [[nodiscard]] bool known_policy(std::string_view name) noexcept;
+// "q-learning, intuitive, ...": for the error messages.
+[[nodiscard]] std::string known_policies_text();
 // The results.json key of a policy: "q-learning" -> "q_learning".
 [[nodiscard]] std::string policy_key(std::string_view name);
 
