@@ -375,9 +375,11 @@ TEST(SimRunnerFault, LaserStuckStopsTheChair) {
 
 TEST(SimRunner, RealTimeControllerFreezeQuickStopsTheDrives) {
   const std::string dir = out_dir("rt_freeze");
-  MissionOptions o = options(test_scenario("controller_freeze"), dir);
+  // The fault 6 s in: under a loaded ctest -j2 the real-time chair once had
+  // not started by 3 s ("none: the chair was already stopped").
+  MissionOptions o = options(test_scenario("controller_freeze_rt"), dir);
   o.realtime = true;
-  o.duration_s = 5.0;
+  o.duration_s = 8.0;
   const MissionResult r = run_mission(o);
   ASSERT_EQ(r.exit_code, 0) << r.error;
   const nlohmann::json s = summary(dir);
