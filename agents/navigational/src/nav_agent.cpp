@@ -172,12 +172,6 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
     sh_.out = NavTwist{r.v_mps, r.omega_rad_s};
   } else if (now_ms - last_free_ms_ > sh_.cfg.reactive_blocked_ms) {
     sh_.fail_reason = "reactive: no free direction";
-  } else {
-    // Nothing free ahead (a wall right in front, out of a doorway): turn on
-    // the spot toward the carrot, where the laser will see the way. The
-    // Sentry stops a turn that would swing the chair into something; the
-    // give-up clock runs on.
-    sh_.out = NavTwist{0.0, std::copysign(sh_.cfg.reactive_turn_rad_s, to_target)};
   }
   return SkillStatus::kRunning;
 }

@@ -154,7 +154,8 @@ VfhResult VfhPlus::step(const hal::LaserScan& scan, double goal_rad, double spee
     // current when it is needed.
     build(scan, cfg_.narrow_radius_m, 0.0, speed_mps, narrow_);
     const Choice n = choose(narrow_, goal_rad);
-    if (n.ok && (!c.ok || c.goal_gap_rad - n.goal_gap_rad >= cfg_.narrow_gain_rad)) {
+    if (n.ok && n.goal_gap_rad <= cfg_.narrow_max_goal_gap_rad &&
+        (!c.ok || c.goal_gap_rad - n.goal_gap_rad >= cfg_.narrow_gain_rad)) {
       c = n;
       used = &narrow_;
       out.narrow = true;

@@ -137,6 +137,36 @@ TEST(Vfh, NarrowFallbackOpensAOneMetreDoor) {
   }
 }
 
+// The fallback passes narrow places on the way; it does not sidestep into
+// them. In a 1.8 m corridor blocked 1.0 m ahead (a person), with a 1.0 m
+// office door on the left beside the chair, the narrow histogram sees the
+// door (about 90 deg off the goal) but the fallback does not take it.
+TEST(Vfh, NarrowFallbackDoesNotSidestepIntoASideDoor) {
+  std::vector<Wall> w;
+  w.push_back({{-5.0, -0.9}, {20.0, -0.9}});  // right wall
+  w.push_back({{-5.0, 0.9}, {-0.3, 0.9}});    // left wall, a door from x -0.3 to 0.7
+  w.push_back({{0.7, 0.9}, {20.0, 0.9}});
+  w.push_back({{-0.3, 0.9}, {-0.3, 3.0}});    // the office behind the door
+  w.push_back({{0.7, 0.9}, {0.7, 3.0}});
+  add_rect(w, 1.25, -0.9, 1.55, 0.9);        // the blocker ahead, wall to wall
+  VfhPlus vfh;
+  VfhResult r{};
+  for (std::uint32_t k = 1; k <= 3; ++k) r = vfh.step(cast(Pose2{0.0, 0.0, 0.0}, w, k), 0.0, 0.0);
+  EXPECT_FALSE(r.narrow);
+  bool side_open = false;
+  for (std::size_t k = 0; k < kVfhSectors; ++k) {
+    const double a = VfhPlus::sector_angle(k);
+    if (a > 1.2 && a < 2.1 && !vfh.narrow_masked()[k]) side_open = true;
+  }
+  EXPECT_TRUE(side_open);  // the door is there for the narrow histogram
+  VfhConfig any = VfhConfig{};
+  any.narrow_max_goal_gap_rad = 3.2;  // without the gate it would take it
+  VfhPlus loose(any);
+  for (std::uint32_t k = 1; k <= 3; ++k) r = loose.step(cast(Pose2{0.0, 0.0, 0.0}, w, k), 0.0, 0.0);
+  EXPECT_TRUE(r.narrow);
+  EXPECT_GT(r.direction_rad, 1.2);
+}
+
 struct DoorRun {
   bool arrived{false};
   bool contact{false};

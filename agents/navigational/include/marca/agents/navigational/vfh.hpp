@@ -43,8 +43,12 @@ struct VfhConfig {
   // than the full enlargement's (or the full one has none), and then the
   // chair drives at most `narrow_v_max_mps`. With r_rs = 0.55 m a 1.0 m door
   // is closed to VFH+ and a 1.2 m door leaves 0.1 m; with 0.40 m both are open.
+  // The fallback passes narrow places on the way, it does not sidestep into
+  // them: its choice must also lie within `narrow_max_goal_gap_rad` of the
+  // goal (else a person ahead in a corridor sent the chair into a side door).
   double narrow_radius_m{0.40};
   double narrow_gain_rad{0.35};  // 20 deg
+  double narrow_max_goal_gap_rad{1.2};  // 69 deg
   double narrow_v_max_mps{0.25};
 };
 
