@@ -3,7 +3,8 @@
 // builds a second histogram), and the Sentry's rear-swing check in a doorway
 // (docs/navigation.md, docs/sentry.md). Peer: the 10 ms cycle, and the
 // full-only VFH+ step in the same run.
-#if __has_include("marca/agents/navigational/vfh.hpp") && __has_include("marca/agents/sentry/sentry.hpp")
+#if __has_include("marca/agents/navigational/vfh.hpp") && \
+                  __has_include("marca/agents/sentry/sentry.hpp")
 #include <benchmark/benchmark.h>
 
 #include <cstdint>

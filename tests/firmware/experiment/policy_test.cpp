@@ -1,13 +1,14 @@
 // The experiment's policies (firmware/experiment/src/policy.cpp): the rule
 // and its "rule-reactive" diagnostic choose the units they say they choose,
 // and an unknown name is an error listing the known ones.
+#include "marca/experiment/policy.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "marca/agents/cas/selector.hpp"
 #include "marca/experiment/config.hpp"
-#include "marca/experiment/policy.hpp"
 
 namespace marca::experiment {
 namespace {
