@@ -16,10 +16,11 @@ namespace marca::experiment {
 namespace {
 
 // DISABLED_: the learned policy does not beat the rule yet. On this small
-// run (2 seeds x (12 + 4) episodes) Q-learning scores 324.4 per evaluation
-// episode against the rule's 326.8 since the reactive unit passes doors and
-// the Sentry's rear-swing check is stricter (427.5 each before; 402.5
-// against 429.8 before variant generator v2; 144.0 against 156.7
+// run (2 seeds x (12 + 4) episodes) Q-learning's greedy policy drives the
+// evaluation episodes exactly as the rule does: 429.5 per episode each
+// since the reactive unit passes doors and the Sentry's rear-swing check is
+// stricter (427.5 each before; 402.5 against 429.8 before variant generator
+// v2; 144.0 against 156.7
 // before the stall time, the spread-aware pessimism and the people who step
 // aside; -55.2 against 18.4 before decision holding); on the 30-seed run it
 // is below the rule (docs/experiment.md, "Status"). Run it with --gtest_also_run_disabled_tests;
