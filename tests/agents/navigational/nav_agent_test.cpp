@@ -104,8 +104,9 @@ TEST(NavAgent, ClearWayIsDeliberativeAndReportsDone) {
 
 TEST(NavAgent, ObstacleAheadIsReactiveThenDeliberativeAroundIt) {
   // The point here is the reselection. Around this box the units take about
-  // 88 s (VFH+ hesitates in front of it for a minute), longer than the stall
-  // time: off, or the step would fail (StalledStepFails... below).
+  // 63 s (VFH+ hesitates in front of it; 88 s before the narrow-passage
+  // fallback), longer than the stall time: off, or the step would fail
+  // (StalledStepFails... below).
   NavConfig nc;
   nc.stall_fail_ms = 0;
   Rig r{FactorConfig{}, nc};
