@@ -375,16 +375,24 @@ TEST(SimRunnerFault, LaserStuckStopsTheChair) {
 
 TEST(SimRunner, RealTimeControllerFreezeQuickStopsTheDrives) {
   const std::string dir = out_dir("rt_freeze");
-  // The fault 6 s in: under a loaded ctest -j2 the real-time chair once had
-  // not started by 3 s ("none: the chair was already stopped").
-  MissionOptions o = options(test_scenario("controller_freeze_rt"), dir);
-  o.realtime = true;
-  o.duration_s = 8.0;
-  const MissionResult r = run_mission(o);
-  ASSERT_EQ(r.exit_code, 0) << r.error;
-  const nlohmann::json s = summary(dir);
+  // On the real clock the mission's timing follows the machine's load: in
+  // lockstep the chair drives at 0.8 m/s from 2 to 5.5 s, but under a loaded
+  // ctest -j2 it once had not started by 3 s, and once stood for a corner
+  // at 6 s. A fault that hits a standing chair ("none: the chair was already
+  // stopped when the fault began") tests nothing, so such a run is repeated,
+  // at most three times; a chair that moved and did not stop fails at once.
+  nlohmann::json s;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    MissionOptions o = options(test_scenario("controller_freeze_rt"), dir);
+    o.realtime = true;
+    o.duration_s = 7.0;
+    const MissionResult r = run_mission(o);
+    ASSERT_EQ(r.exit_code, 0) << r.error;
+    s = summary(dir);
+    ASSERT_EQ(s["faults"].size(), 1u);
+    if (s["faults"][0]["reaction"].get<std::string>().rfind("none: the chair was already stopped", 0) != 0) break;
+  }
   EXPECT_EQ(s["mode"], "realtime");
-  ASSERT_EQ(s["faults"].size(), 1u);
   const nlohmann::json& f = s["faults"][0];
   EXPECT_TRUE(f["stopped"].get<bool>()) << s.dump(2);
   EXPECT_NE(f["reaction"].get<std::string>().find("heartbeat"), std::string::npos) << f.dump(2);

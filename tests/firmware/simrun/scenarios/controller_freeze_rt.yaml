@@ -1,4 +1,4 @@
-# Test scenario for the real-time run: controller_freeze 6 s into the default mission (on a loaded
+# Test scenario for the real-time run: controller_freeze 4.5 s into the default mission (on a loaded
 # machine the real-time chair may not be moving yet at 3 s, and a standing chair shows no reaction).
 # The chair must stop.
 name: controller_freeze_rt
@@ -13,4 +13,4 @@ commands:
   - at_s: 0.5
     say: "go to Ana's office"
 faults:
-  - { at_s: 6.0, kind: controller_freeze, duration_s: 1.0 }
+  - { at_s: 4.5, kind: controller_freeze, duration_s: 1.0 }
