@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../agents/navigational/world.hpp"
+#include "../agents/sentry/grid_helpers.hpp"
 #include "marca/agents/navigational/vfh.hpp"
 #include "marca/agents/sentry/sentry.hpp"
 
@@ -40,23 +41,8 @@ void BM_VfhStep(benchmark::State& state) {
 BENCHMARK(BM_VfhStep)->Name("Vfh/Step/full_only")->Arg(0);
 BENCHMARK(BM_VfhStep)->Name("Vfh/Step/with_narrow_fallback")->Arg(1);
 
-// 6 m x 12 m at 0.05 m, a 0.2 m wall along y = 10 with a door from x 2.5 to 3.5.
-struct DoorMap {
-  std::vector<std::int8_t> cells = std::vector<std::int8_t>(120 * 240, 0);
-  marca::agents::world::GridView grid{};
-  DoorMap() {
-    for (std::uint32_t row = 198; row < 202; ++row) {
-      for (std::uint32_t col = 0; col < 120; ++col) {
-        const double x = (col + 0.5) * 0.05;
-        if (x < 2.5 || x > 3.5) cells[row * 120 + col] = 100;
-      }
-    }
-    grid = {120, 240, 0.05, 0.0, 0.0, 0.0, cells.data()};
-  }
-};
-
 void BM_RearSwing(benchmark::State& state) {
-  const DoorMap m;
+  const marca::agents::testing::TestGrid m = marca::agents::testing::doorway_grid();
   sentry::SentryConfig c;
   c.footprint.front_m = 0.60;
   c.footprint.rear_m = 0.50;

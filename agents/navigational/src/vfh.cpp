@@ -127,13 +127,14 @@ VfhPlus::Choice VfhPlus::choose(const Histogram& h, double goal_rad) const noexc
         best_cost = cost;
         out.ok = true;
         out.sector = cand[c];
-        // A candidate at the goal sector steers at the goal itself, not the
-        // sector centre; a narrow valley's candidate is its middle (an even
-        // width has it on a sector border).
-        out.direction_rad = cand[c] == goal_k && width > cfg_.wide_valley ? wrap(goal_rad)
-                            : width <= cfg_.wide_valley
-                                ? 0.5 * (sector_angle(kr) + sector_angle(kl))
-                                : sector_angle(cand[c]);
+        // A narrow valley's candidate is its middle (an even width has it on
+        // a sector border); in a wide one, the candidate at the goal sector
+        // steers at the goal itself, not the sector centre.
+        if (width <= cfg_.wide_valley) {
+          out.direction_rad = 0.5 * (sector_angle(kr) + sector_angle(kl));
+        } else {
+          out.direction_rad = cand[c] == goal_k ? wrap(goal_rad) : sector_angle(cand[c]);
+        }
       }
     }
   }

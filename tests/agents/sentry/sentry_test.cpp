@@ -6,6 +6,7 @@
 #include <string>
 
 #include "marca/agents/sentry/sentry.hpp"
+#include "grid_helpers.hpp"
 #include "scan_helpers.hpp"
 
 namespace marca::agents::sentry {
@@ -423,25 +424,11 @@ TEST(Sentry, OverrideCommand) {
 namespace marca::agents::sentry {
 namespace {
 
-// A 4 m x 4 m map, 0.05 m cells, free but for a wall along y = 1.0 (the row
-// from 1.0 to 1.05 m), for the rear-swing check.
-struct WallMap {
-  std::vector<std::int8_t> cells;
-  world::GridView grid;
-  WallMap() : cells(80 * 80, 0) {
-    for (std::uint32_t col = 0; col < 80; ++col) cells[20 * 80 + col] = 100;
-    grid.width = 80;
-    grid.height = 80;
-    grid.resolution_m = 0.05;
-    grid.cells = cells.data();
-  }
-};
-
 // A turn on the spot swings the rear half of the footprint, which the front
 // laser cannot see, into a wall the map knows: the reflex stops it. Going
 // straight, turning away, or no map: no stop.
 TEST(SentryGeometry, RearSwingIntoAMappedWallIsStopped) {
-  WallMap m;
+  const testing::TestGrid m = testing::wall_grid();
   SentryConfig c;
   c.footprint.front_m = 0.60;
   c.footprint.rear_m = 0.50;
@@ -476,25 +463,8 @@ TEST(SentryGeometry, RearSwingIntoAMappedWallIsStopped) {
 // corner, between the seven points the check used to sample: the turn went
 // on into the frame. The outline is now sampled densely enough that no
 // cell corner slips between two samples.
-struct DoorMap {
-  std::vector<std::int8_t> cells;
-  world::GridView grid;
-  DoorMap() : cells(120 * 240, 0) {  // 6 m x 12 m, 0.05 m cells
-    for (std::uint32_t row = 198; row < 202; ++row) {  // y from 9.90 to 10.10
-      for (std::uint32_t col = 0; col < 120; ++col) {
-        const double x = (col + 0.5) * 0.05;
-        if (x < 2.5 || x > 3.5) cells[row * 120 + col] = 100;
-      }
-    }
-    grid.width = 120;
-    grid.height = 240;
-    grid.resolution_m = 0.05;
-    grid.cells = cells.data();
-  }
-};
-
 TEST(SentryGeometry, RearSwingCatchesAJambBetweenTheOldSamplePoints) {
-  DoorMap m;
+  const testing::TestGrid m = testing::doorway_grid();  // the door of the trace
   SentryConfig c;
   c.footprint.front_m = 0.60;
   c.footprint.rear_m = 0.50;

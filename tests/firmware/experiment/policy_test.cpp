@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "../../agents/learning/fixtures.hpp"
 #include "marca/agents/cas/selector.hpp"
 #include "marca/experiment/config.hpp"
 
@@ -14,21 +15,6 @@ namespace marca::experiment {
 namespace {
 
 namespace cas = agents::cas;
-
-class Unit final : public cas::SkillUnit {
- public:
-  Unit(std::string_view name, cas::SkillKind kind) : name_(name), kind_(kind) {}
-  std::string_view name() const noexcept override { return name_; }
-  cas::SkillKind kind() const noexcept override { return kind_; }
-  bool handles(cas::ActionKind a) const noexcept override { return a == cas::ActionKind::kGoTo; }
-  bool start(const cas::SkillParams&, std::int64_t) noexcept override { return true; }
-  cas::SkillStatus step(std::int64_t) noexcept override { return cas::SkillStatus::kRunning; }
-  void cancel() noexcept override {}
-
- private:
-  std::string_view name_;
-  cas::SkillKind kind_;
-};
 
 cas::SelectorState state(bool obstacle, bool local_min, bool critical, std::uint8_t re) {
   cas::SelectorState s;
@@ -42,9 +28,9 @@ cas::SelectorState state(bool obstacle, bool local_min, bool critical, std::uint
 }
 
 struct Units {
-  Unit human{"human", cas::SkillKind::kHuman};
-  Unit delib{"deliberative", cas::SkillKind::kRobotic};
-  Unit react{"reactive", cas::SkillKind::kRobotic};
+  agents::learning::test::NamedUnit human{"human", cas::SkillKind::kHuman};
+  agents::learning::test::NamedUnit delib{"deliberative"};
+  agents::learning::test::NamedUnit react{"reactive"};
   std::array<cas::SkillUnit*, cas::kSkillUnits> all{&react, &delib, &human, nullptr};
   std::array<bool, cas::kSkillUnits> eligible{true, true, true, false};
 };
