@@ -116,17 +116,33 @@ bool ReactiveUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcep
   set_goal(sh_, p, now_ms);
   vfh_.reset();
   leaving_narrow_ = false;
+  straightening_ = false;
+  turning_ = false;
+  full_turn_ = false;
+  carrot_at_corner_ = false;
+  commanded_ = false;
+  still_pose_ = sh_.pose;
+  still_since_ms_ = now_ms;
   running_ = load_path(sh_, carrot_, p);
-  // Only the carrot's position matters here: no corner stops, no turning on the spot.
+  // Only the carrot's position matters here (and the corner it stops at):
+  // pursuit's own command is not used. It is always the far lookahead: VFH+
+  // steers by its direction, and a near carrot swings aside while VFH+ goes
+  // round an obstacle, so the chair would turn back to face it.
   PursuitConfig cc = carrot_.config();
-  cc.corner_rad = 10.0;
   cc.turn_in_place_rad = 10.0;
+  cc.lookahead_min_m = cc.lookahead_max_m;
   carrot_.configure(cc);
   last_free_ms_ = now_ms;
   return running_;
 }
 
 SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
+  const SkillStatus st = drive(now_ms);
+  commanded_ = running_ && (std::fabs(sh_.out.v_mps) > 0.01 || std::fabs(sh_.out.omega_rad_s) > 0.01);
+  return st;
+}
+
+SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
   if (!running_) return SkillStatus::kRunning;
   if (distance_to_goal(sh_) <= sh_.cfg.goal_tolerance_m) {
     running_ = false;
@@ -137,23 +153,84 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   carrot_.rejoin(Point2{sh_.pose.x_m, sh_.pose.y_m});
   const PursuitOutput po = carrot_.step(sh_.pose, sh_.speed_mps);
   sh_.target = po.done ? sh_.goal : po.lookahead;
+  const bool at_corner = carrot_at_corner_;  // the carrot waited at a corner last step
+  carrot_at_corner_ = po.corner_m >= 0.0;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
   const double to_target = goal_direction(sh_, sh_.target);
-  // Out of a narrow passage: straight on (holding the heading it had in it)
-  // until the rear half is clear of the frame, or the way ahead closes.
-  bool exiting = false;
-  if (leaving_narrow_) {
-    const double gone = std::hypot(sh_.pose.x_m - narrow_at_.x_m, sh_.pose.y_m - narrow_at_.y_m);
-    exiting = gone < sh_.cfg.doorway_exit_m &&
-              sh_.factors.corridor_distance_m(sh_.snapshot->laser, 0.0) > sh_.cfg.doorway_exit_free_m;
-    leaving_narrow_ = exiting;
+  // A command the chair has not followed for `reactive_refused_ms`: try
+  // the other way out. Turning or arcing -> straighten out (ahead, holding
+  // the heading); straightening or a doorway exit refused too -> back to
+  // turning toward the carrot. Bounded by the go-to's stall clock.
+  const bool moved = std::hypot(sh_.pose.x_m - still_pose_.x_m, sh_.pose.y_m - still_pose_.y_m) > 0.02 ||
+                     std::fabs(wrap_pi(sh_.pose.theta_rad - still_pose_.theta_rad)) > 0.03;
+  if (moved || !commanded_) {
+    still_pose_ = sh_.pose;
+    still_since_ms_ = now_ms;
+  } else if (sh_.cfg.reactive_refused_ms > 0 && now_ms - still_since_ms_ > sh_.cfg.reactive_refused_ms) {
+    still_since_ms_ = now_ms;
+    if (straightening_ || leaving_narrow_) {
+      straightening_ = false;
+      leaving_narrow_ = false;
+    } else {
+      straightening_ = true;
+      narrow_at_ = Point2{sh_.pose.x_m, sh_.pose.y_m};
+      narrow_heading_rad_ = sh_.pose.theta_rad;
+      ++straightenings_;
+    }
   }
-  if (!exiting && std::fabs(to_target) > sh_.cfg.reactive_turn_rad) {
+  // Out of a narrow passage (or straightening out): straight on, holding the
+  // heading, until the rear half is clear of the frame or the way ahead closes.
+  const bool way_ahead = (leaving_narrow_ || straightening_) &&
+                         std::hypot(sh_.pose.x_m - narrow_at_.x_m, sh_.pose.y_m - narrow_at_.y_m) <
+                             sh_.cfg.doorway_exit_m &&
+                         sh_.factors.corridor_distance_m(sh_.snapshot->laser, 0.0) > sh_.cfg.doorway_exit_free_m;
+  leaving_narrow_ = leaving_narrow_ && way_ahead;
+  straightening_ = straightening_ && way_ahead;
+  if (straightening_) {
+    last_free_ms_ = now_ms;
+    turning_ = false;
+    const double err = wrap_pi(narrow_heading_rad_ - sh_.pose.theta_rad);
+    sh_.out = NavTwist{sh_.cfg.doorway_exit_v_mps, std::clamp(err, -0.15, 0.15)};
+    return SkillStatus::kRunning;
+  }
+  const bool exiting = leaving_narrow_;
+  // At a corner the carrot waited at, the turn goes on to within
+  // reactive_turn_done_rad; elsewhere (the carrot swung aside while VFH+
+  // steers round an obstacle) it ends at reactive_turn_rad, or the two would
+  // take turns facing the obstacle and the carrot.
+  if (exiting) {
+    turning_ = false;
+  } else if (std::fabs(to_target) > sh_.cfg.reactive_turn_rad) {
+    if (!turning_) full_turn_ = at_corner;
+    turning_ = true;
+  } else if (!full_turn_ || std::fabs(to_target) < sh_.cfg.reactive_turn_done_rad) {
+    turning_ = false;
+  }
+  if (turning_) {
     // The carrot is beside or behind: turn on the spot toward it first. VFH+
     // only sees ahead and would pick the free valley nearest the goal sector,
     // which is often straight on, away from the route.
     last_free_ms_ = now_ms;
     sh_.out = NavTwist{0.0, std::copysign(sh_.cfg.reactive_turn_rad_s, to_target)};
+    return SkillStatus::kRunning;
+  }
+  // A corner the carrot waits at, or the goal, in sight: straight at it while
+  // the chair-wide corridor is free beyond it. VFH+ knows directions, not
+  // distances: a wall beyond a near target closes the target's direction.
+  const Point2 goal_c = to_chair(sh_.pose, sh_.goal);
+  const double goal_m = std::hypot(goal_c.x_m, goal_c.y_m);
+  const Point2 tgt_c = to_chair(sh_.pose, sh_.target);
+  const double tgt_m = std::hypot(tgt_c.x_m, tgt_c.y_m);
+  const bool stop_point = po.corner_m >= 0.0 || po.done || goal_m < sh_.cfg.goal_in_sight_m;
+  const double reach_m = po.corner_m >= 0.0 ? carrot_.config().corner_reach_m : sh_.cfg.goal_tolerance_m;
+  if (!exiting && stop_point && tgt_m < sh_.cfg.goal_in_sight_m &&
+      sh_.factors.corridor_distance_m(sh_.snapshot->laser, to_target) >
+          std::max(tgt_m - reach_m, 0.0) + sh_.cfg.goal_in_sight_clear_m) {
+    last_free_ms_ = now_ms;
+    const double v = std::clamp(std::sqrt(2.0 * sh_.cfg.reactive_decel_mps2 * tgt_m), sh_.cfg.reactive_v_min_mps,
+                                sh_.cfg.goal_in_sight_v_mps);
+    const double omega_max = vfh_.config().omega_max_rad_s;
+    sh_.out = NavTwist{v, std::clamp(vfh_.config().k_omega * to_target, -omega_max, omega_max)};
     return SkillStatus::kRunning;
   }
   const VfhResult r = vfh_.step(sh_.snapshot->laser, to_target, sh_.speed_mps);
@@ -169,7 +246,13 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   }
   if (r.ok) {
     last_free_ms_ = now_ms;
-    sh_.out = NavTwist{r.v_mps, r.omega_rad_s};
+    // Arrive at the corner the carrot waits at (and at the goal) without overshoot.
+    double v = r.v_mps;
+    const double stop_m = po.corner_m >= 0.0 ? po.corner_m : (po.done ? goal_m : -1.0);
+    if (stop_m >= 0.0) {
+      v = std::min(v, std::max(std::sqrt(2.0 * sh_.cfg.reactive_decel_mps2 * stop_m), sh_.cfg.reactive_v_min_mps));
+    }
+    sh_.out = NavTwist{v, r.omega_rad_s};
   } else if (now_ms - last_free_ms_ > sh_.cfg.reactive_blocked_ms) {
     sh_.fail_reason = "reactive: no free direction";
   }

@@ -114,6 +114,7 @@ PursuitOutput PurePursuit::step(const Pose2& pose, double speed_mps) noexcept {
     break;
   }
   out.lookahead = look;
+  out.corner_m = corner_left_m;
   const Point2 lc = to_chair(pose, look);
   const double ld2 = lc.x_m * lc.x_m + lc.y_m * lc.y_m;
   if (lc.x_m <= 0.0 && std::fabs(lc.y_m) < std::fabs(lc.x_m) + 1e-9) {

@@ -3,6 +3,8 @@
 // by integrating the command, and Done or failure comes back through the CAS.
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <span>
 #include <string>
 
 #include "marca/acl/bus.hpp"
@@ -104,9 +106,10 @@ TEST(NavAgent, ClearWayIsDeliberativeAndReportsDone) {
 
 TEST(NavAgent, ObstacleAheadIsReactiveThenDeliberativeAroundIt) {
   // The point here is the reselection. Around this box the units take about
-  // 63 s (VFH+ hesitates in front of it; 88 s before the narrow-passage
-  // fallback), longer than the stall time: off, or the step would fail
-  // (StalledStepFails... below).
+  // 10 s since the reactive carrot is the far lookahead (63 s before, when a
+  // near carrot swung aside and VFH+ and the turn took turns facing the box,
+  // 88 s before the narrow-passage fallback). The stall time is off all the
+  // same, as the test is of the reselection (StalledStepFails... below).
   NavConfig nc;
   nc.stall_fail_ms = 0;
   Rig r{FactorConfig{}, nc};
@@ -276,12 +279,147 @@ TEST(NavAgent, PlannedPathIsFollowedAndDetoursAroundANewObstacle) {
   EXPECT_FALSE(unit.detouring());
 }
 
+// The reactive unit alone, stepped on a scan of `walls`, the chair moved by
+// its command. `refuse` stands for a Sentry that holds a command (the chair
+// does not move that cycle). Stops at done, at a wall contact or after `cycles`.
+struct ReactiveRun {
+  bool done{false};
+  bool contact{false};
+  double min_clearance_m{1e9};
+  int cycles{0};
+  std::uint32_t straightenings{0};
+};
+
+template <typename OnStep, typename Refuse>
+ReactiveRun drive_reactive(NavShared& sh, std::span<const Point2> path, const std::vector<Wall>& walls, Pose2 p,
+                           int cycles, OnStep on_step, Refuse refuse) {
+  for (std::size_t i = 0; i < path.size(); ++i) sh.planned[i] = path[i];
+  sh.planned_count = path.size();
+  sh.planned_for = path.back();
+  ReactiveUnit unit(sh);
+  cas::SkillParams params;
+  params.action = cas::ActionKind::kGoTo;
+  params.has_pose = true;
+  params.x_m = path.back().x_m;
+  params.y_m = path.back().y_m;
+  sh.pose = p;
+  ReactiveRun out;
+  if (!unit.start(params, 0)) return out;
+  hal::SensorSnapshot s;
+  for (int k = 0; k < cycles && !out.done && !out.contact; ++k) {
+    s = agents::testing::healthy_snapshot(cast(p, walls, static_cast<std::uint32_t>(k + 1)));
+    sh.snapshot = &s;
+    sh.pose = p;
+    sh.out = NavTwist{};
+    out.done = unit.step(k * 50) == cas::SkillStatus::kDone;
+    out.cycles = k + 1;
+    on_step(k, p, sh.out, unit);
+    const bool held = refuse(k, sh.out);
+    if (!held) testing::integrate(p, sh.out.v_mps, sh.out.omega_rad_s, 0.05);
+    sh.speed_mps = held ? 0.0 : sh.out.v_mps;
+    out.min_clearance_m = std::min(out.min_clearance_m, testing::footprint_clearance(p, walls, out.contact));
+  }
+  out.straightenings = unit.straightenings();
+  return out;
+}
+
+template <typename Refuse = bool (*)(int, const NavTwist&)>
+ReactiveRun drive_reactive(const NavConfig& cfg, std::span<const Point2> path, const std::vector<Wall>& walls,
+                           Pose2 p, int cycles, Refuse refuse = [](int, const NavTwist&) { return false; }) {
+  // On the heap: GCC 12 takes NavShared's defaulted FactorConfig argument for
+  // uninitialised when two of them are built inline in one test body.
+  const auto sh = std::make_unique<NavShared>();
+  sh->cfg = cfg;
+  return drive_reactive(*sh, path, walls, p, cycles, [](int, const Pose2&, const NavTwist&, const ReactiveUnit&) {},
+                        refuse);
+}
+
+// An L of 1.8 m corridors: east along y = 0, then north along x = 5. The
+// route's corner is in the middle of the junction. The reactive unit's carrot
+// waits there, so the chair drives to it and turns on the spot where it has
+// room (its footrests sweep 0.87 m round the axle, and the corridor leaves
+// 0.90 m each side of its middle), not as soon as the carrot swings round.
+TEST(NavAgent, ReactiveTurnsAtTheRoutesCornerWhereTheChairHasRoom) {
+  std::vector<Wall> walls;
+  add_rect(walls, -1.0, -1.1, 6.1, -0.9);  // south, under the junction too
+  add_rect(walls, 5.9, -1.1, 6.1, 7.0);    // east
+  add_rect(walls, -1.0, 0.9, 4.1, 1.1);    // north of the east-west leg
+  add_rect(walls, 3.9, 0.9, 4.1, 7.0);     // west of the northern leg
+  const std::array<Point2, 3> path{Point2{0.0, 0.0}, Point2{5.0, 0.0}, Point2{5.0, 5.0}};
+  NavShared sh;
+  double farthest_turn_from_corner_m = 0.0;
+  bool turned_on_the_spot = false;
+  const ReactiveRun r = drive_reactive(
+      sh, path, walls, Pose2{0.3, 0.0, 0.0}, 1600,
+      [&](int, const Pose2& p, const NavTwist& out, const ReactiveUnit&) {
+        if (std::fabs(out.v_mps) < 0.01 && std::fabs(out.omega_rad_s) > 0.3 && p.x_m > 2.0) {
+          turned_on_the_spot = true;
+          farthest_turn_from_corner_m = std::max(farthest_turn_from_corner_m, std::hypot(p.x_m - 5.0, p.y_m));
+        }
+      },
+      [](int, const NavTwist&) { return false; });
+  EXPECT_TRUE(r.done);
+  EXPECT_FALSE(r.contact);
+  EXPECT_GT(r.min_clearance_m, 0.02);
+  EXPECT_TRUE(turned_on_the_spot);
+  EXPECT_LT(farthest_turn_from_corner_m, 0.35);  // the corner's reach, 0.25 m, plus the stopping
+}
+
+// A goal 0.95 m in front of a wall (the charging dock of the lab world is
+// 1.0 m from one). VFH+ closes every direction toward a wall nearer than
+// 1.4 m (d_max 3 m, tau_high 1.6), so it creeps the last metre in its
+// hysteresis band and slows with the obstacle density. Driving straight at a
+// goal in sight, the reactive unit arrives in under 5 s; without, it takes
+// more than twice as long (12.6 s here).
+TEST(NavAgent, ReactiveDrivesStraightAtAGoalInFrontOfAWall) {
+  std::vector<Wall> walls;
+  add_rect(walls, 2.95, -3.0, 3.15, 3.0);
+  const std::array<Point2, 2> path{Point2{0.0, 0.0}, Point2{2.0, 0.0}};
+  const ReactiveRun r = drive_reactive(NavConfig{}, path, walls, Pose2{0.0, 0.0, 0.0}, 600);
+  EXPECT_TRUE(r.done);
+  EXPECT_FALSE(r.contact);
+  EXPECT_LT(r.cycles, 100);
+  NavConfig off;
+  off.goal_in_sight_m = 0.0;
+  const ReactiveRun without = drive_reactive(off, path, walls, Pose2{0.0, 0.0, 0.0}, 600);
+  EXPECT_FALSE(without.contact);
+  EXPECT_GT(without.cycles, 2 * r.cycles);
+}
+
+// The carrot is to the left, and the turn toward it is held (as the Sentry
+// holds a turn that would swing the rear into a frame). After
+// reactive_refused_ms the unit straightens out: straight on, holding its
+// heading; not before.
+TEST(NavAgent, ReactiveStraightensOutWhenATurnIsHeld) {
+  const std::array<Point2, 2> path{Point2{0.0, 0.0}, Point2{0.0, 4.0}};
+  NavShared sh;
+  int first_straight = -1;
+  const ReactiveRun r = drive_reactive(
+      sh, path, {}, Pose2{0.0, 0.0, 0.0}, 60,
+      [&](int k, const Pose2&, const NavTwist& out, const ReactiveUnit&) {
+        if (first_straight < 0 && out.v_mps > 0.3 && std::fabs(out.omega_rad_s) < 0.05) first_straight = k;
+      },
+      [](int, const NavTwist& out) { return std::fabs(out.omega_rad_s) > 0.01; });
+  EXPECT_EQ(r.straightenings, 1u);
+  const int refused_cycles = static_cast<int>(NavConfig{}.reactive_refused_ms / 50);
+  EXPECT_GE(first_straight, refused_cycles);
+  EXPECT_LE(first_straight, refused_cycles + 2);
+  NavConfig off;
+  off.reactive_refused_ms = 0;
+  const ReactiveRun without = drive_reactive(off, path, {}, Pose2{0.0, 0.0, 0.0}, 60, [](int, const NavTwist& out) {
+    return std::fabs(out.omega_rad_s) > 0.01;
+  });
+  EXPECT_EQ(without.straightenings, 0u);
+}
+
 // The reactive unit alone through a 1.0 m door into a 1.8 m corridor whose
-// route turns right straight behind the door (Juan's office in the lab
-// world). It gets through on VFH+'s narrow-passage fallback and then drives
-// on straight until its rear half (which the laser cannot see) is out of the
-// frame before it turns. Without the doorway exit it turns in the doorway
-// and its rear swings into the jamb (there is no Sentry here to stop it).
+// route bends right 0.4 m past the door (as A*'s does out of Juan's office in
+// the lab world; the bends are 45 degrees, so the carrot does not wait at a
+// corner, and the route ahead draws the chair round while it is in the door). It gets
+// through on VFH+'s narrow-passage fallback and then drives on straight
+// until its rear half (which the laser cannot see) is out of the frame before
+// it turns. Without the doorway exit it turns in the doorway and its rear
+// swings into the jamb (there is no Sentry here to stop it).
 struct ReactiveDoorRun {
   bool exited{false};
   bool jamb_contact{false};
@@ -297,38 +435,20 @@ ReactiveDoorRun reactive_through_door(double doorway_exit_m) {
   walls.push_back({{4.0, -30.0}, {4.0, 30.0}});  // the corridor's far wall
   NavShared sh;
   sh.cfg.doorway_exit_m = doorway_exit_m;
-  const std::array<Point2, 4> path{Point2{0.0, 0.0}, Point2{1.5, 0.0}, Point2{3.1, 0.0}, Point2{3.1, -3.0}};
-  for (std::size_t i = 0; i < path.size(); ++i) sh.planned[i] = path[i];
-  sh.planned_count = path.size();
-  sh.planned_for = path.back();
-  ReactiveUnit unit(sh);
-  cas::SkillParams params;
-  params.action = cas::ActionKind::kGoTo;
-  params.has_pose = true;
-  params.x_m = path.back().x_m;
-  params.y_m = path.back().y_m;
-  Pose2 p{0.0, 0.05, 0.0};
-  sh.pose = p;
+  const std::array<Point2, 4> path{Point2{0.0, 0.0}, Point2{2.6, 0.0}, Point2{3.3, -0.7}, Point2{3.3, -3.0}};
   ReactiveDoorRun out;
-  if (!unit.start(params, 0)) return out;
-  hal::SensorSnapshot s;
-  // Until the chair has turned into the corridor (or touched the frame).
-  for (int k = 0; k < 600 && !out.jamb_contact && p.theta_rad > -1.0; ++k) {
-    s = agents::testing::healthy_snapshot(cast(p, walls, static_cast<std::uint32_t>(k + 1)));
-    sh.snapshot = &s;
-    sh.pose = p;
-    sh.out = NavTwist{};
-    (void)unit.step(k * 50);
-    out.exited = out.exited || unit.leaving_narrow();
-    const double rear_x = p.x_m - 0.5 * std::cos(p.theta_rad);
-    if (rear_x < 2.2 && p.x_m > 2.0) {
-      out.max_turn_in_door_rad_s = std::max(out.max_turn_in_door_rad_s, std::fabs(sh.out.omega_rad_s));
-    }
-    testing::integrate(p, sh.out.v_mps, sh.out.omega_rad_s, 0.05);
-    sh.speed_mps = sh.out.v_mps;
-    out.max_x_m = std::max(out.max_x_m, p.x_m);
-    (void)testing::footprint_clearance(p, door, out.jamb_contact);
-  }
+  const ReactiveRun r = drive_reactive(
+      sh, path, walls, Pose2{0.0, 0.05, 0.0}, 600,
+      [&](int, const Pose2& p, const NavTwist& cmd, const ReactiveUnit& unit) {
+        out.exited = out.exited || unit.leaving_narrow();
+        const double rear_x = p.x_m - 0.5 * std::cos(p.theta_rad);
+        if (rear_x < 2.2 && p.x_m > 2.0) {
+          out.max_turn_in_door_rad_s = std::max(out.max_turn_in_door_rad_s, std::fabs(cmd.omega_rad_s));
+        }
+        out.max_x_m = std::max(out.max_x_m, p.x_m);
+      },
+      [](int, const NavTwist&) { return false; });
+  out.jamb_contact = r.contact;
   return out;
 }
 

@@ -72,7 +72,10 @@ struct FactorValues {
 
 class NavFactors {
  public:
-  explicit NavFactors(const FactorConfig& cfg = {}) noexcept : cfg_(cfg) {}
+  // Two constructors, not a defaulted argument: GCC 12 takes the default
+  // argument's temporary for uninitialised where a NavShared is built inline.
+  NavFactors() noexcept = default;
+  explicit NavFactors(const FactorConfig& cfg) noexcept : cfg_(cfg) {}
   void configure(const FactorConfig& cfg) noexcept { cfg_ = cfg; }
   [[nodiscard]] const FactorConfig& config() const noexcept { return cfg_; }
 
@@ -108,7 +111,7 @@ class NavFactors {
                                        double direction_rad) const noexcept;
   void update_human(const hal::JoystickState& j, std::uint32_t person_alerts, std::int64_t now_ms) noexcept;
 
-  FactorConfig cfg_;
+  FactorConfig cfg_{};
   FactorValues values_{};
   Point2 goal_{};
   bool have_goal_{false};

@@ -43,14 +43,46 @@ struct NavConfig {
   // Reactive unit: a carrot more than this off the heading is turned to on the spot.
   double reactive_turn_rad{1.2};
   double reactive_turn_rad_s{0.6};
+  // ... and, turning at a corner of the route (the carrot waited there), it
+  // turns on until the carrot is within this of the heading: a chair that
+  // drives off half-turned in a 1.8 m corridor brings its footrests to the
+  // wall and cannot turn there.
+  double reactive_turn_done_rad{0.35};
+  // Reactive unit: its carrot stops at the route's sharp corners (a doorway's
+  // square-on approach, a corridor junction) as pursuit's lookahead does, and
+  // the chair slows to arrive at them: v <= sqrt(2 a d). A 1.1 m chair with
+  // its axle 0.30 m from the rear turns on the spot only near a corridor's
+  // middle, where the route's corners are.
+  double reactive_decel_mps2{0.4};
+  double reactive_v_min_mps{0.08};
+  // Reactive unit, a stop point in sight (the corner its carrot waits at, or
+  // the goal): within `goal_in_sight_m`, if the chair-wide corridor toward it
+  // is free for `goal_in_sight_clear_m` beyond it (the footrests are 0.80 m
+  // ahead of the axle), it drives straight at it, at most
+  // `goal_in_sight_v_mps`. VFH+ marks every direction toward a wall nearer
+  // than 1.4 m as blocked, so without this it reaches neither a corridor's
+  // middle from a door nor a goal by a wall.
+  // The axle stops short of it by the corner's reach (0.25 m, pursuit's) or
+  // the goal tolerance, so that much less is needed.
+  double goal_in_sight_m{1.5};
+  double goal_in_sight_clear_m{0.90};
+  double goal_in_sight_v_mps{0.50};
   // Reactive unit, leaving a narrow passage (VFH+'s narrow-passage fallback
   // chose): the chair holds its heading and drives on slowly until it is this
-  // far past the last narrow step, while the corridor ahead is free for
-  // `doorway_exit_free_m`. The rear half of the chair, which the laser cannot
-  // see, is then out of the door frame before it turns.
+  // far past the last narrow step, while the chair-wide corridor ahead is free
+  // for `doorway_exit_free_m` from the axle (the footrests are 0.80 m ahead of
+  // it). The rear half of the chair, which the laser cannot see, is then out
+  // of the door frame before it turns.
   double doorway_exit_m{0.75};
-  double doorway_exit_free_m{0.40};
-  double doorway_exit_v_mps{0.20};
+  double doorway_exit_free_m{1.10};
+  double doorway_exit_v_mps{0.35};
+  // Reactive unit, a command the chair does not follow (the Sentry refuses a
+  // turn that would swing the unseen rear into a frame, or holds it short of
+  // a wall): after this long without moving 2 cm or 0.03 rad it straightens
+  // out as from a narrow passage (ahead, holding its heading, while the way
+  // ahead is free); a refused straightening or doorway exit gives the turn
+  // another go. 0: off.
+  std::int64_t reactive_refused_ms{1'500};
   std::size_t rejoin_clear_steps{5};
   std::int64_t detour_max_ms{20'000};
   // The go-to step fails ("navigation: no progress") after this long without
@@ -106,16 +138,27 @@ class ReactiveUnit final : public cas::SkillUnit {
   void cancel() noexcept override { running_ = false; }
   [[nodiscard]] VfhPlus& vfh() noexcept { return vfh_; }
   [[nodiscard]] bool leaving_narrow() const noexcept { return leaving_narrow_; }
+  // Times it straightened out after a refused command (docs/navigation.md).
+  [[nodiscard]] std::uint32_t straightenings() const noexcept { return straightenings_; }
 
  private:
+  [[nodiscard]] cas::SkillStatus drive(std::int64_t now_ms) noexcept;
   NavShared& sh_;
   VfhPlus vfh_{};
   PurePursuit carrot_{};  // only its lookahead point: where along the route to head
   bool running_{false};
   std::int64_t last_free_ms_{0};
+  bool turning_{false};         // turning on the spot toward the carrot
+  bool full_turn_{false};       // ... after a corner: to within reactive_turn_done_rad
+  bool carrot_at_corner_{false};
   bool leaving_narrow_{false};  // a narrow passage was driven: go on straight out of it
   Point2 narrow_at_{};          // where the last narrow step was
   double narrow_heading_rad_{0.0};
+  bool straightening_{false};   // a refused command: straight on out of it
+  bool commanded_{false};       // the last command asked for motion
+  Pose2 still_pose_{};          // where the chair stood since still_since_ms_
+  std::int64_t still_since_ms_{0};
+  std::uint32_t straightenings_{0};
 };
 
 class DeliberativeUnit final : public cas::SkillUnit {

@@ -53,11 +53,15 @@ struct PursuitOutput {
   Point2 lookahead{};       // world frame
   double curvature{0.0};
   double distance_to_goal_m{0.0};
+  // Distance to the sharp corner the lookahead stopped at (-1: none ahead
+  // within the lookahead). The reactive unit slows for it as pursuit does.
+  double corner_m{-1.0};
 };
 
 class PurePursuit {
  public:
-  explicit PurePursuit(const PursuitConfig& cfg = {}) noexcept : cfg_(cfg) {}
+  PurePursuit() noexcept = default;
+  explicit PurePursuit(const PursuitConfig& cfg) noexcept : cfg_(cfg) {}
   void configure(const PursuitConfig& cfg) noexcept { cfg_ = cfg; }
   [[nodiscard]] const PursuitConfig& config() const noexcept { return cfg_; }
 
@@ -72,7 +76,7 @@ class PurePursuit {
   [[nodiscard]] PursuitOutput step(const Pose2& pose, double speed_mps) noexcept;
 
  private:
-  PursuitConfig cfg_;
+  PursuitConfig cfg_{};
   std::array<Point2, kMaxWaypoints> path_{};
   std::size_t count_{0};
   std::size_t segment_{0};

@@ -34,7 +34,7 @@ struct VfhConfig {
   double mu_heading{2.0};
   double mu_previous{2.0};
   double omega_max_rad_s{0.8};  // turning circles for the mask: r = v / omega_max
-  double v_max_mps{0.6};
+  double v_max_mps{0.8};
   double k_omega{1.2};          // omega = k * direction
   double min_range_m{0.03};
   // Narrow-passage fallback: a second histogram enlarged by only this much
@@ -64,7 +64,8 @@ struct VfhResult {
 
 class VfhPlus {
  public:
-  explicit VfhPlus(const VfhConfig& cfg = {}) noexcept : cfg_(cfg) {}
+  VfhPlus() noexcept = default;
+  explicit VfhPlus(const VfhConfig& cfg) noexcept : cfg_(cfg) {}
   void configure(const VfhConfig& cfg) noexcept { cfg_ = cfg; }
   [[nodiscard]] const VfhConfig& config() const noexcept { return cfg_; }
   void reset() noexcept;
@@ -100,7 +101,7 @@ class VfhPlus {
              Histogram& h) const noexcept;
   [[nodiscard]] Choice choose(const Histogram& h, double goal_rad) const noexcept;
 
-  VfhConfig cfg_;
+  VfhConfig cfg_{};
   Histogram wide_{};
   Histogram narrow_{};
   double previous_rad_{0.0};
