@@ -115,8 +115,7 @@ bool ReactiveUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcep
   if (!p.has_pose) return false;
   set_goal(sh_, p, now_ms);
   vfh_.reset();
-  leaving_narrow_ = false;
-  straightening_ = false;
+  straight_ = Straight::kNo;
   turning_ = false;
   full_turn_ = false;
   carrot_at_corner_ = false;
@@ -142,6 +141,22 @@ SkillStatus ReactiveUnit::step(std::int64_t now_ms) noexcept {
   return st;
 }
 
+void ReactiveUnit::go_straight(Straight why) noexcept {
+  straight_ = why;
+  straight_from_ = Point2{sh_.pose.x_m, sh_.pose.y_m};
+  straight_heading_rad_ = sh_.pose.theta_rad;
+}
+
+NavTwist ReactiveUnit::hold_heading() const noexcept {
+  const double err = wrap_pi(straight_heading_rad_ - sh_.pose.theta_rad);
+  return NavTwist{sh_.cfg.doorway_exit_v_mps, std::clamp(err, -0.15, 0.15)};
+}
+
+double ReactiveUnit::arrive_speed(double d_m) const noexcept {
+  const PursuitConfig& pc = carrot_.config();
+  return std::max(std::sqrt(2.0 * pc.arrive_decel_mps2 * d_m), pc.v_min_mps);
+}
+
 SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
   if (!running_) return SkillStatus::kRunning;
   if (distance_to_goal(sh_) <= sh_.cfg.goal_tolerance_m) {
@@ -156,7 +171,8 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
   const bool at_corner = carrot_at_corner_;  // the carrot waited at a corner last step
   carrot_at_corner_ = po.corner_m >= 0.0;
   if (sh_.snapshot == nullptr) return SkillStatus::kRunning;
-  const double to_target = goal_direction(sh_, sh_.target);
+  const Point2 tgt_c = to_chair(sh_.pose, sh_.target);
+  const double to_target = std::atan2(tgt_c.y_m, tgt_c.x_m);
   // A command the chair has not followed for `reactive_refused_ms`: try
   // the other way out. Turning or arcing -> straighten out (ahead, holding
   // the heading); straightening or a doorway exit refused too -> back to
@@ -168,32 +184,28 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
     still_since_ms_ = now_ms;
   } else if (sh_.cfg.reactive_refused_ms > 0 && now_ms - still_since_ms_ > sh_.cfg.reactive_refused_ms) {
     still_since_ms_ = now_ms;
-    if (straightening_ || leaving_narrow_) {
-      straightening_ = false;
-      leaving_narrow_ = false;
+    if (straight_ != Straight::kNo) {
+      straight_ = Straight::kNo;
     } else {
-      straightening_ = true;
-      narrow_at_ = Point2{sh_.pose.x_m, sh_.pose.y_m};
-      narrow_heading_rad_ = sh_.pose.theta_rad;
+      go_straight(Straight::kHeld);
       ++straightenings_;
     }
   }
   // Out of a narrow passage (or straightening out): straight on, holding the
   // heading, until the rear half is clear of the frame or the way ahead closes.
-  const bool way_ahead = (leaving_narrow_ || straightening_) &&
-                         std::hypot(sh_.pose.x_m - narrow_at_.x_m, sh_.pose.y_m - narrow_at_.y_m) <
-                             sh_.cfg.doorway_exit_m &&
-                         sh_.factors.corridor_distance_m(sh_.snapshot->laser, 0.0) > sh_.cfg.doorway_exit_free_m;
-  leaving_narrow_ = leaving_narrow_ && way_ahead;
-  straightening_ = straightening_ && way_ahead;
-  if (straightening_) {
+  if (straight_ != Straight::kNo &&
+      (std::hypot(sh_.pose.x_m - straight_from_.x_m, sh_.pose.y_m - straight_from_.y_m) >=
+           sh_.cfg.doorway_exit_m ||
+       sh_.factors.corridor_distance_m(sh_.snapshot->laser, 0.0) <= sh_.cfg.doorway_exit_free_m)) {
+    straight_ = Straight::kNo;
+  }
+  if (straight_ == Straight::kHeld) {
     last_free_ms_ = now_ms;
     turning_ = false;
-    const double err = wrap_pi(narrow_heading_rad_ - sh_.pose.theta_rad);
-    sh_.out = NavTwist{sh_.cfg.doorway_exit_v_mps, std::clamp(err, -0.15, 0.15)};
+    sh_.out = hold_heading();
     return SkillStatus::kRunning;
   }
-  const bool exiting = leaving_narrow_;
+  const bool exiting = straight_ == Straight::kDoorway;
   // At a corner the carrot waited at, the turn goes on to within
   // reactive_turn_done_rad; elsewhere (the carrot swung aside while VFH+
   // steers round an obstacle) it ends at reactive_turn_rad, or the two would
@@ -219,7 +231,6 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
   // distances: a wall beyond a near target closes the target's direction.
   const Point2 goal_c = to_chair(sh_.pose, sh_.goal);
   const double goal_m = std::hypot(goal_c.x_m, goal_c.y_m);
-  const Point2 tgt_c = to_chair(sh_.pose, sh_.target);
   const double tgt_m = std::hypot(tgt_c.x_m, tgt_c.y_m);
   const bool stop_point = po.corner_m >= 0.0 || po.done || goal_m < sh_.cfg.goal_in_sight_m;
   const double reach_m = po.corner_m >= 0.0 ? carrot_.config().corner_reach_m : sh_.cfg.goal_tolerance_m;
@@ -227,21 +238,17 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
       sh_.factors.corridor_distance_m(sh_.snapshot->laser, to_target) >
           std::max(tgt_m - reach_m, 0.0) + sh_.cfg.goal_in_sight_clear_m) {
     last_free_ms_ = now_ms;
-    const double v = std::clamp(std::sqrt(2.0 * sh_.cfg.reactive_decel_mps2 * tgt_m), sh_.cfg.reactive_v_min_mps,
-                                sh_.cfg.goal_in_sight_v_mps);
+    const double v = std::min(arrive_speed(tgt_m), sh_.cfg.goal_in_sight_v_mps);
     const double omega_max = vfh_.config().omega_max_rad_s;
     sh_.out = NavTwist{v, std::clamp(vfh_.config().k_omega * to_target, -omega_max, omega_max)};
     return SkillStatus::kRunning;
   }
   const VfhResult r = vfh_.step(sh_.snapshot->laser, to_target, sh_.speed_mps);
   if (r.narrow) {
-    leaving_narrow_ = true;
-    narrow_at_ = Point2{sh_.pose.x_m, sh_.pose.y_m};
-    narrow_heading_rad_ = sh_.pose.theta_rad;
+    go_straight(Straight::kDoorway);
   } else if (exiting) {
     last_free_ms_ = now_ms;
-    const double err = wrap_pi(narrow_heading_rad_ - sh_.pose.theta_rad);
-    sh_.out = NavTwist{sh_.cfg.doorway_exit_v_mps, std::clamp(err, -0.15, 0.15)};
+    sh_.out = hold_heading();
     return SkillStatus::kRunning;
   }
   if (r.ok) {
@@ -249,9 +256,7 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
     // Arrive at the corner the carrot waits at (and at the goal) without overshoot.
     double v = r.v_mps;
     const double stop_m = po.corner_m >= 0.0 ? po.corner_m : (po.done ? goal_m : -1.0);
-    if (stop_m >= 0.0) {
-      v = std::min(v, std::max(std::sqrt(2.0 * sh_.cfg.reactive_decel_mps2 * stop_m), sh_.cfg.reactive_v_min_mps));
-    }
+    if (stop_m >= 0.0) v = std::min(v, arrive_speed(stop_m));
     sh_.out = NavTwist{v, r.omega_rad_s};
   } else if (now_ms - last_free_ms_ > sh_.cfg.reactive_blocked_ms) {
     sh_.fail_reason = "reactive: no free direction";

@@ -3,7 +3,6 @@
 // by integrating the command, and Done or failure comes back through the CAS.
 #include <gtest/gtest.h>
 
-#include <memory>
 #include <span>
 #include <string>
 
@@ -326,11 +325,9 @@ ReactiveRun drive_reactive(NavShared& sh, std::span<const Point2> path, const st
 template <typename Refuse = bool (*)(int, const NavTwist&)>
 ReactiveRun drive_reactive(const NavConfig& cfg, std::span<const Point2> path, const std::vector<Wall>& walls,
                            Pose2 p, int cycles, Refuse refuse = [](int, const NavTwist&) { return false; }) {
-  // On the heap: GCC 12 takes NavShared's defaulted FactorConfig argument for
-  // uninitialised when two of them are built inline in one test body.
-  const auto sh = std::make_unique<NavShared>();
-  sh->cfg = cfg;
-  return drive_reactive(*sh, path, walls, p, cycles, [](int, const Pose2&, const NavTwist&, const ReactiveUnit&) {},
+  NavShared sh;
+  sh.cfg = cfg;
+  return drive_reactive(sh, path, walls, p, cycles, [](int, const Pose2&, const NavTwist&, const ReactiveUnit&) {},
                         refuse);
 }
 

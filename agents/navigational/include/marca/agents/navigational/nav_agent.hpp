@@ -50,11 +50,10 @@ struct NavConfig {
   double reactive_turn_done_rad{0.35};
   // Reactive unit: its carrot stops at the route's sharp corners (a doorway's
   // square-on approach, a corridor junction) as pursuit's lookahead does, and
-  // the chair slows to arrive at them: v <= sqrt(2 a d). A 1.1 m chair with
-  // its axle 0.30 m from the rear turns on the spot only near a corridor's
-  // middle, where the route's corners are.
-  double reactive_decel_mps2{0.4};
-  double reactive_v_min_mps{0.08};
+  // the chair slows to arrive at them with pursuit's own law and numbers
+  // (PursuitConfig::arrive_decel_mps2, v_min_mps): v <= max(sqrt(2 a d), v_min).
+  // A 1.1 m chair with its axle 0.30 m from the rear turns on the spot only
+  // near a corridor's middle, where the route's corners are.
   // Reactive unit, a stop point in sight (the corner its carrot waits at, or
   // the goal): within `goal_in_sight_m`, if the chair-wide corridor toward it
   // is free for `goal_in_sight_clear_m` beyond it (the footrests are 0.80 m
@@ -137,12 +136,20 @@ class ReactiveUnit final : public cas::SkillUnit {
   [[nodiscard]] cas::SkillStatus step(std::int64_t now_ms) noexcept override;
   void cancel() noexcept override { running_ = false; }
   [[nodiscard]] VfhPlus& vfh() noexcept { return vfh_; }
-  [[nodiscard]] bool leaving_narrow() const noexcept { return leaving_narrow_; }
+  [[nodiscard]] bool leaving_narrow() const noexcept { return straight_ == Straight::kDoorway; }
   // Times it straightened out after a refused command (docs/navigation.md).
   [[nodiscard]] std::uint32_t straightenings() const noexcept { return straightenings_; }
 
  private:
+  // Straight on, holding a heading: out of a narrow passage (a narrow VFH+
+  // step re-arms it), or out of a command the chair did not follow (ahead of
+  // everything else).
+  enum class Straight : std::uint8_t { kNo, kDoorway, kHeld };
   [[nodiscard]] cas::SkillStatus drive(std::int64_t now_ms) noexcept;
+  void go_straight(Straight why) noexcept;
+  [[nodiscard]] NavTwist hold_heading() const noexcept;
+  // Speed to arrive at a point `d_m` ahead without overshoot (pursuit's law).
+  [[nodiscard]] double arrive_speed(double d_m) const noexcept;
   NavShared& sh_;
   VfhPlus vfh_{};
   PurePursuit carrot_{};  // only its lookahead point: where along the route to head
@@ -151,10 +158,9 @@ class ReactiveUnit final : public cas::SkillUnit {
   bool turning_{false};         // turning on the spot toward the carrot
   bool full_turn_{false};       // ... after a corner: to within reactive_turn_done_rad
   bool carrot_at_corner_{false};
-  bool leaving_narrow_{false};  // a narrow passage was driven: go on straight out of it
-  Point2 narrow_at_{};          // where the last narrow step was
-  double narrow_heading_rad_{0.0};
-  bool straightening_{false};   // a refused command: straight on out of it
+  Straight straight_{Straight::kNo};
+  Point2 straight_from_{};      // where it began (the last narrow step, or the held command)
+  double straight_heading_rad_{0.0};
   bool commanded_{false};       // the last command asked for motion
   Pose2 still_pose_{};          // where the chair stood since still_since_ms_
   std::int64_t still_since_ms_{0};
