@@ -110,6 +110,7 @@ void TabularLearner::reset() noexcept {
   rng_.seed(cfg_.seed);
   last_reason_ = {};
   open_ = Open{};
+  last_ = Last{};
   on_reset();
 }
 
@@ -246,6 +247,7 @@ void TabularLearner::reward(const cas::SelectorState& state, std::uint8_t unit, 
   }
   const std::size_t s = encode(state);
   const std::size_t nx = encode(next);
+  if (nx < space_.size()) last_ = Last{true, nx, a};
   if (cfg_.hold_max_rewards == 0 || cfg_.frozen || !std::isfinite(reward) || s >= space_.size() ||
       nx >= space_.size()) {
     learn_action(s, a, reward, nx);  // counts what is wrong, or learns one period
@@ -319,10 +321,25 @@ double TabularLearner::target_sd(std::size_t state, std::size_t action) const no
   return std::sqrt(std::max(0.0, var));
 }
 
-void TabularLearner::end_episode() noexcept {
+void TabularLearner::end_episode(double terminal_reward) noexcept {
+  const Last last = last_;
+  last_ = Last{};
   if (cfg_.frozen) {
     open_ = Open{};
     return;
+  }
+  if (!std::isfinite(terminal_reward)) {
+    ++counters_.bad_rewards;
+    terminal_reward = 0.0;
+  }
+  if (terminal_reward != 0.0) {
+    if (open_.valid) {
+      // The end comes after the stretch's last period: discounted like a
+      // period that followed it (per decision: not at all).
+      open_.reward += (cfg_.discount_per_decision ? 1.0 : open_.discount) * terminal_reward;
+    } else if (last.valid) {
+      learn_action(last.next, last.a, terminal_reward, last.next, 0.0);
+    }
   }
   close_open(true);
   on_end_episode();

@@ -3,7 +3,9 @@
 
 namespace marca::agents::learning {
 
-double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noexcept {
+namespace {
+// The action the intuitive rule picks in `s`.
+NavAction rule_action(const cas::SelectorState& s) noexcept {
   // Same reading as cas::intuitive_navigation_rule; a missing feature is absent.
   auto f = [&s](std::size_t k) { return k < s.count && s.features[k] != 0; };
   NavAction pick = NavAction::kReactive;
@@ -12,7 +14,16 @@ double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noex
   } else if (!f(cas::kFeatureObstacle) && !f(cas::kFeatureLocalMinimum)) {
     pick = NavAction::kDeliberative;
   }
-  return action == static_cast<std::size_t>(pick) ? kNavPriorQ : kNavPriorOtherQ;
+  return pick;
+}
+}  // namespace
+
+double nav_intuitive_prior(const cas::SelectorState& s, std::size_t action) noexcept {
+  return action == static_cast<std::size_t>(rule_action(s)) ? kNavPriorQ : kNavPriorOtherQ;
+}
+
+double nav_intuitive_prior_cost_to_go(const cas::SelectorState& s, std::size_t action) noexcept {
+  return action == static_cast<std::size_t>(rule_action(s)) ? kNavPriorQ : kNavPriorOtherQCostToGo;
 }
 
 LearnerConfig nav_learner_config() noexcept {
@@ -25,6 +36,12 @@ LearnerConfig nav_learner_config() noexcept {
   c.hold_max_rewards = kNavHoldMaxRewards;
   c.discount_per_decision = true;
   c.epsilon_decay = kNavEpsilonDecay;
+  return c;
+}
+
+LearnerConfig nav_learner_config(NavLearnerReward form) noexcept {
+  LearnerConfig c = nav_learner_config();
+  if (form == NavLearnerReward::kCostToGo) c.prior = &nav_intuitive_prior_cost_to_go;
   return c;
 }
 

@@ -56,6 +56,27 @@ NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept {
   return t;
 }
 
+std::string_view to_string(NavLearnerReward r) noexcept {
+  return r == NavLearnerReward::kCostToGo ? "cost-to-go" : "full";
+}
+
+bool nav_learner_reward_from_name(std::string_view name, NavLearnerReward& out) noexcept {
+  if (name == "full") {
+    out = NavLearnerReward::kFull;
+    return true;
+  }
+  if (name == "cost-to-go") {
+    out = NavLearnerReward::kCostToGo;
+    return true;
+  }
+  return false;
+}
+
+double nav_unfinished_route_reward(double remaining_m) noexcept {
+  if (!std::isfinite(remaining_m) || remaining_m <= 0.0) return 0.0;
+  return -kRewardPerProgressM * std::min(remaining_m, kMaxUnfinishedRouteM);
+}
+
 double nav_reward(const NavRewardInputs& in) noexcept {
   return nav_reward_terms(in).total();
 }

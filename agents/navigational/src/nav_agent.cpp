@@ -417,10 +417,13 @@ double NavigationalAgent::take_reward(bool arrived, bool failed) noexcept {
     return 0.0;
   }
   const FactorValues& f = sh_.factors.values();
-  const double r = learning::nav_reward(reward_.take(a, static_cast<std::uint8_t>(f.robot_energy),
-                                                     static_cast<std::uint8_t>(f.human_energy), arrived, failed));
-  total_reward_ += r;
-  return r;
+  const learning::NavRewardTerms t = learning::nav_reward_terms(reward_.take(
+      a, static_cast<std::uint8_t>(f.robot_energy), static_cast<std::uint8_t>(f.human_energy), arrived, failed));
+  total_reward_ += t.total();
+  const double given =
+      sh_.cfg.learner_reward == learning::NavLearnerReward::kCostToGo ? t.without_progress() : t.total();
+  learner_reward_sum_ += given;
+  return given;
 }
 
 double NavigationalAgent::step_reward() noexcept { return take_reward(false, false); }

@@ -148,14 +148,11 @@ int run_experiment(ExperimentConfig cfg) {
   }
   SimEpisodeRunner runner(gen, cfg.max_episode_s);
   if (!cfg.traces.empty()) runner.set_traces(cfg.traces, cfg.out_dir + "/trace");
-  agents::learning::LearnerConfig learner;
-  if (!learner_config_with(cfg.learner_set, learner, err)) {
+  PolicyFactory factory;
+  if (!policy_factory_for(cfg, factory, err)) {
     std::fprintf(stderr, "marca experiment: %s\n", err.c_str());
     return 2;
   }
-  const PolicyFactory factory = [learner](std::string_view name, std::uint64_t seed, std::string& error) {
-    return make_policy_with(name, seed, learner, error);
-  };
   return run_experiment(std::move(cfg), runner, factory);
 }
 

@@ -253,6 +253,10 @@ CLI::App* add_cli_options(CLI::App& sub, CliArgs& a) {
   sub.add_option("--warm-start", c.warm_start,
                  "Start every learner from the table saved in DIR/<policy> (e.g. by --save-tables) instead of "
                  "the prior");
+  sub.add_option("--learner-reward", a.learner_reward_text,
+                 "What the learners are given as reward: cost-to-go (default; every term but progress, the "
+                 "unfinished route paid at the episode's end) or full (the reward itself). The measure is the "
+                 "full reward either way");
   sub.add_option("--save-tables", c.save_tables,
                  "Save each learner's table after its training episodes to DIR/seed-<S>/<policy>");
   sub.add_flag("--no-plot", a.no_plot, "Do not render the PNGs");
@@ -284,6 +288,10 @@ std::optional<std::string> finish_cli(CliArgs& a) {
     }
   }
   if (!a.fig7_text.empty() && !parse_fig7_states(a.fig7_text, c.fig7_states, err)) return err;
+  if (!a.learner_reward_text.empty() &&
+      !agents::learning::nav_learner_reward_from_name(a.learner_reward_text, c.learner_reward)) {
+    return "--learner-reward " + a.learner_reward_text + ": expected full or cost-to-go";
+  }
   c.traces.clear();
   for (const std::string& t : a.trace_texts) {
     TraceSpec ts;

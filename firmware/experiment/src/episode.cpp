@@ -36,6 +36,7 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   o.plot = false;
   o.write_files = false;
   o.nav_selector = &selector;
+  o.nav_learner_reward = spec.learner_reward;
   o.tweak = [&v](sim::ScenarioWorld& w) { v.apply(w); };
   for (const TraceSpec& t : traces_) {
     if (t.policy != spec.policy || t.seed != spec.seed || t.episode != spec.episode) continue;
@@ -66,6 +67,8 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   }
   out.ok = true;
   out.reward = s.total_reward;
+  out.learner_reward = s.learner_reward;
+  out.remaining_route_m = s.remaining_route_m;
   out.collisions = s.collisions;
   out.arrived = s.arrived;
   out.human_interventions = s.human_interventions;

@@ -29,7 +29,7 @@ class LearnerPolicy final : public Policy {
     return slot_.learner().q(state, action);
   }
   void set_evaluation(bool on) noexcept override { slot_.learner().set_frozen(on); }
-  void end_episode() noexcept override { slot_.learner().end_episode(); }
+  void end_episode(double terminal_reward) noexcept override { slot_.learner().end_episode(terminal_reward); }
   bool load_table(const std::string& path, std::string& error) override {
     const learning::PersistResult r = slot_.learner().load(path);
     if (!r.ok) error = "--warm-start: " + r.message;
@@ -66,7 +66,7 @@ class RulePolicy final : public Policy {
   bool learns() const noexcept override { return false; }
   double q(std::size_t, std::size_t) const noexcept override { return 0.0; }
   void set_evaluation(bool) noexcept override {}
-  void end_episode() noexcept override {}
+  void end_episode(double) noexcept override {}
 
  private:
   agents::cas::RuleSelector rule_;
@@ -154,12 +154,22 @@ bool apply_learner_setting(learning::LearnerConfig& cfg, std::string_view text, 
   return fail("unknown key \"" + key + "\" (known: " + known + "hold_max_rewards, discount_per_decision)");
 }
 
-bool learner_config_with(const std::vector<std::string>& settings, learning::LearnerConfig& out, std::string& error) {
-  learning::LearnerConfig c = learning::nav_learner_config();
+bool learner_config_with(const std::vector<std::string>& settings, learning::LearnerConfig& out, std::string& error,
+                         learning::NavLearnerReward form) {
+  learning::LearnerConfig c = learning::nav_learner_config(form);
   for (const std::string& s : settings) {
     if (!apply_learner_setting(c, s, error)) return false;
   }
   out = c;
+  return true;
+}
+
+bool policy_factory_for(const ExperimentConfig& cfg, PolicyFactory& out, std::string& error) {
+  learning::LearnerConfig learner;
+  if (!learner_config_with(cfg.learner_set, learner, error, cfg.learner_reward)) return false;
+  out = [learner](std::string_view name, std::uint64_t seed, std::string& err) {
+    return make_policy_with(name, seed, learner, err);
+  };
   return true;
 }
 

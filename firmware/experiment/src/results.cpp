@@ -57,7 +57,8 @@ json config_json(const ExperimentConfig& c) {
               {"max_episode_s", c.max_episode_s},
               {"fig7_states", states},
               {"learner_set", c.learner_set},
-              {"warm_start", c.warm_start}};
+              {"warm_start", c.warm_start},
+              {"learner_reward", std::string(agents::learning::to_string(c.learner_reward))}};
 }
 
 template <typename T>
@@ -141,6 +142,16 @@ bool config_from_json(const json& j, ExperimentConfig& c, std::string& error, co
   if (j.contains("learner_set") && !get(j, "learner_set", c.learner_set, error, where)) return false;
   c.warm_start.clear();
   if (j.contains("warm_start") && !get(j, "warm_start", c.warm_start, error, where)) return false;
+  // Optional: shards written before --learner-reward gave the learners the full reward.
+  c.learner_reward = agents::learning::NavLearnerReward::kFull;
+  if (j.contains("learner_reward")) {
+    std::string name;
+    if (!get(j, "learner_reward", name, error, where)) return false;
+    if (!agents::learning::nav_learner_reward_from_name(name, c.learner_reward)) {
+      error = where + ": learner_reward \"" + name + "\": expected full or cost-to-go";
+      return false;
+    }
+  }
   if (states.size() != 2 || !parse_fig7_states(states[0] + "/" + states[1], c.fig7_states, error)) {
     error = where + ": bad fig7_states" + (error.empty() ? "" : " (" + error + ")");
     return false;

@@ -152,8 +152,12 @@ bool run_shard(const ExperimentConfig& cfg, EpisodeRunner& runner, const PolicyF
       const bool eval = e >= cfg.episodes;
       policy->set_evaluation(eval);
       sel.set_episode(static_cast<std::uint32_t>(e));
-      const EpisodeOutcome o = runner.run(EpisodeSpec{rec.policy, rec.seed, e, eval}, sel);
-      policy->end_episode();
+      const EpisodeOutcome o = runner.run(EpisodeSpec{rec.policy, rec.seed, e, eval, cfg.learner_reward}, sel);
+      // The cost-to-go form pays the route an episode left at its end; the
+      // full reward already paid (or missed) its progress period by period.
+      policy->end_episode(cfg.learner_reward == agents::learning::NavLearnerReward::kCostToGo
+                              ? agents::learning::nav_unfinished_route_reward(o.remaining_route_m)
+                              : 0.0);
       if (!o.ok) {
         fail(o.error.empty() ? "an episode failed without a reason" : o.error);
         return;

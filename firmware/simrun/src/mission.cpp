@@ -586,6 +586,7 @@ class Mission {
     team::TeamConfig tc;
     const sim::ChairParams& chair = sim_->world.chair();
     tc.nav.wheel_radius_m = chair.wheel_radius_m;
+    tc.nav.learner_reward = o_.nav_learner_reward;
     tc.sentry.wheel_radius_m = chair.wheel_radius_m;
     tc.sentry.track_m = chair.track_m;
     tc.sentry.map = &world_->model.grid;  // the rear swing of a turn is checked against the map
@@ -703,6 +704,7 @@ class Mission {
     const agents::cas::SelectorLog& log = nav.selector_log();
     summary_.decisions = log.size() + log.overwritten();
     summary_.total_reward = nav.total_reward();
+    summary_.learner_reward = nav.learner_reward_sum();
     summary_.unit_choices.clear();
     for (std::size_t i = 0; i < log.size(); ++i) {
       const agents::cas::SelectorLogEntry& e = log.at(i);
@@ -768,6 +770,23 @@ class Mission {
     std::vector<sim::FaultInjection> shifted = in_.scenario.faults;
     for (sim::FaultInjection& f : shifted) f.at_s += to_s(t0_ns_);
     (void)sim_->devices.schedule(shifted);
+  }
+
+  // The way from `from` to the mission's goal that the run left undriven: the
+  // shortest grid path on the map (doors are open on the map; a chair inside
+  // a wall's inflation still finds one with the small radius), else the
+  // straight line. 0 without a goal.
+  double route_left(sim::Point2 from) const {
+    const sim::Place* g = in_.places.find_place(in_.scenario.goal);
+    if (g == nullptr) return 0.0;
+    const sim::Point2 to{g->pose.x_m, g->pose.y_m};
+    GridPathConfig cfg;
+    cfg.robot_radius_m = 0.15;
+    cfg.clearance_weight = 0.0;
+    GridPath path;
+    std::string why;
+    if (plan_grid_path(in_.map.grid, field_, from, to, cfg, path, why)) return path.length_m;
+    return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m);
   }
 
   // The controller believes it arrived (odometry); the world says whether it did.
@@ -968,6 +987,7 @@ class Mission {
     summary_.final_speed_mps = w.twist().vx_mps;
     summary_.battery_soc_pct = sim_->devices.bms().battery().soc_pct();
     if (summary_.stop_reason.empty()) summary_.stop_reason = "duration";
+    summary_.remaining_route_m = summary_.arrived ? 0.0 : route_left({p.x_m, p.y_m});
     traj_.close();
     acl_.close();
     if (o_.write_files) {

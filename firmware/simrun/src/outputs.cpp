@@ -70,6 +70,8 @@ std::string format_summary_json(const MissionSummary& s) {
   for (const auto& [name, t] : s.skill_time_s) skills[name] = round_to(t, 3);
   j["skill_time_s"] = skills;
   j["total_reward"] = s.total_reward;
+  j["learner_reward"] = s.learner_reward;
+  j["remaining_route_m"] = round_to(s.remaining_route_m, 3);
   j["decisions"] = s.decisions;
   {
     nlohmann::ordered_json u = nlohmann::ordered_json::object();

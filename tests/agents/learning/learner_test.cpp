@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "fixtures.hpp"
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/agents/learning/learners.hpp"
 #include "marca/agents/learning/slot.hpp"
 
@@ -394,6 +396,27 @@ TEST(Prior, IntuitiveRuleIsTheDefaultTable) {
   for (std::size_t i = 0; i < kNavStates; ++i) EXPECT_DOUBLE_EQ(z.q(i, 1), 0.0);
 }
 
+// In the cost-to-go form returns are negative: the rule's action, once
+// tried at a return of a few hundred below 0, must still beat the untried
+// ones (with the full form's -10 they won at once and the greedy choice
+// tried every unit in every state).
+TEST(Prior, TheCostToGoFormsUntriedActionsStayBelowATriedReturn) {
+  static QLearning full(nav_learner_config(NavLearnerReward::kFull));
+  static QLearning cost_to_go(nav_learner_config(NavLearnerReward::kCostToGo));
+  for (const auto form : {NavLearnerReward::kFull, NavLearnerReward::kCostToGo}) {
+    QLearning& l = form == NavLearnerReward::kFull ? full : cost_to_go;
+    const cas::SelectorState clear = kNavStateSpace.decode(0);
+    ASSERT_EQ(clear.features[cas::kFeatureObstacle], 0);
+    ASSERT_EQ(clear.features[cas::kFeatureCriticalObstacle], 0);
+    const std::size_t i = kNavStateSpace.index(clear).index;
+    const auto d = static_cast<std::size_t>(NavAction::kDeliberative);
+    ASSERT_EQ(l.best_action(i), d);
+    const double ret = form == NavLearnerReward::kCostToGo ? -300.0 : 300.0;  // a clear way's return in each form
+    l.learn_action(i, d, ret, i, 0.0);
+    EXPECT_EQ(l.best_action(i), d) << to_string(form);
+  }
+}
+
 TEST(Determinism, SameSeedSameChoices) {
   static QLearning a;
   static QLearning b;
@@ -494,6 +517,54 @@ TEST(Hold, PerDecisionDiscountSumsTheStretchAndDiscountsOnce) {
   l.reward(s0, 0, 2.0, s1);  // five periods, then the state changes
   EXPECT_EQ(l.counters().updates, 1U);
   EXPECT_NEAR(l.q(i0, a), 10.0 + c.gamma * max1, 1e-9);
+}
+
+// end_episode's terminal reward (the cost-to-go form's unfinished route):
+// it joins the open stretch, which closes as terminal; with no stretch open it
+// is learnt as a terminal transition where the last reward left the run.
+TEST(Hold, TheEpisodesEndRewardJoinsTheOpenStretch) {
+  NamedUnit reactive("reactive");
+  LearnerConfig c = nav_learner_config();
+  c.hold_max_rewards = 10;
+  c.discount_per_decision = true;
+  static QLearning l(c);
+  l.bind_units({&reactive, nullptr, nullptr, nullptr});
+  const cas::SelectorState s0 = kNavStateSpace.decode(0);
+  const cas::SelectorState s1 = kNavStateSpace.decode(1);
+  const std::size_t i0 = kNavStateSpace.index(s0).index;
+  const std::size_t i1 = kNavStateSpace.index(s1).index;
+  const std::size_t a = l.action_of_unit(0);
+  for (int k = 0; k < 3; ++k) l.reward(s0, 0, -1.0, s0);
+  l.end_episode(-50.0);
+  EXPECT_EQ(l.counters().updates, 1U);
+  EXPECT_NEAR(l.q(i0, a), -53.0, 1e-9);  // first update of the pair: alpha 1, no bootstrap
+
+  // The last reward closed its stretch (the state changed): the end is a
+  // terminal transition of the state the run ended in, with the same unit.
+  l.reward(s0, 0, -1.0, s1);
+  EXPECT_FALSE(l.holding());
+  EXPECT_EQ(l.counters().updates, 2U);
+  l.end_episode(-40.0);
+  EXPECT_EQ(l.counters().updates, 3U);
+  EXPECT_NEAR(l.q(i1, a), -40.0, 1e-9);
+
+  // Nothing after the end: a second end (no reward between) learns nothing.
+  l.end_episode(-40.0);
+  EXPECT_EQ(l.counters().updates, 3U);
+  // A broken number is counted and the stretch closes as if it were 0.
+  l.reward(s0, 0, -1.0, s0);
+  const double q0 = l.q(i0, a);
+  const double alpha0 = l.alpha(i0, a);
+  const std::uint64_t bad = l.counters().bad_rewards;
+  l.end_episode(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(l.counters().bad_rewards, bad + 1U);
+  EXPECT_NEAR(l.q(i0, a), (1.0 - alpha0) * q0 + alpha0 * -1.0, 1e-9);
+  // Frozen: the end is not learnt.
+  l.set_frozen(true);
+  l.reward(s0, 0, -1.0, s0);
+  const std::uint64_t updates = l.counters().updates;
+  l.end_episode(-50.0);
+  EXPECT_EQ(l.counters().updates, updates);
 }
 
 // Without holding, every reward is its own one-period transition (rule (4)).

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace marca::agents::learning {
 namespace {
@@ -231,6 +233,67 @@ TEST(NavRewardAccumulator, SumsAPeriodAndStartsTheNext) {
   EXPECT_FALSE(next.collision);
   EXPECT_TRUE(next.arrived);
   EXPECT_EQ(acc.bad_cycles(), 1U);
+}
+
+}  // namespace
+}  // namespace marca::agents::learning
+
+namespace marca::agents::learning {
+namespace {
+
+// The cost-to-go form (NavLearnerReward::kCostToGo): over any run, the
+// learner's sum (every term but progress, plus the unfinished route at the
+// end) is the full reward's sum less 20 per metre of the route, whatever the
+// units did: a constant of the route, so it cannot change which policy is
+// best. Property test over random runs, arrived or not, some going back.
+TEST(NavLearnerReward, CostToGoSumIsTheFullSumLessTheRoutesWorth) {
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  auto next = [&x]() {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return static_cast<double>(x % 1'000'000) / 1'000'000.0;
+  };
+  for (int run = 0; run < 200; ++run) {
+    const double route_m = 5.0 + 40.0 * next();
+    double left_m = route_m;
+    double full = 0.0, learner = 0.0;
+    const int periods = 10 + static_cast<int>(next() * 150.0);
+    for (int k = 0; k < periods && left_m > 0.0; ++k) {
+      NavRewardInputs in;
+      in.action = static_cast<NavAction>(static_cast<int>(next() * 3.0) % 3);
+      in.robot_energy = static_cast<std::uint8_t>(static_cast<int>(next() * 3.0) % 3);
+      in.human_energy = static_cast<std::uint8_t>(static_cast<int>(next() * 3.0) % 3);
+      in.dt_s = 0.5;
+      in.progress_m = std::min(left_m, next() * 0.9 - 0.2);  // within the 2 m/s cap
+      in.min_clearance_m = 0.1 + next();
+      in.sentry_stop = next() < 0.02;
+      left_m -= in.progress_m;
+      in.arrived = left_m <= 1e-9;
+      const NavRewardTerms t = nav_reward_terms(in);
+      full += t.total();
+      learner += t.without_progress();
+    }
+    learner += nav_unfinished_route_reward(left_m);
+    EXPECT_NEAR(learner, full - kRewardPerProgressM * route_m, 1e-6) << "run " << run;
+  }
+}
+
+TEST(NavLearnerReward, NamesAndTheUnfinishedRoutesBounds) {
+  NavLearnerReward r = NavLearnerReward::kFull;
+  EXPECT_TRUE(nav_learner_reward_from_name("cost-to-go", r));
+  EXPECT_EQ(r, NavLearnerReward::kCostToGo);
+  EXPECT_EQ(to_string(r), "cost-to-go");
+  EXPECT_TRUE(nav_learner_reward_from_name("full", r));
+  EXPECT_EQ(to_string(r), "full");
+  EXPECT_FALSE(nav_learner_reward_from_name("Full", r));
+  EXPECT_FALSE(nav_learner_reward_from_name("", r));
+  EXPECT_EQ(r, NavLearnerReward::kFull);  // untouched by a bad name
+  EXPECT_DOUBLE_EQ(nav_unfinished_route_reward(2.5), -50.0);
+  EXPECT_DOUBLE_EQ(nav_unfinished_route_reward(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(nav_unfinished_route_reward(-3.0), 0.0);  // past the goal is not a bonus
+  EXPECT_DOUBLE_EQ(nav_unfinished_route_reward(std::nan("")), 0.0);
+  EXPECT_DOUBLE_EQ(nav_unfinished_route_reward(1e9), -kRewardPerProgressM * kMaxUnfinishedRouteM);
 }
 
 }  // namespace

@@ -103,6 +103,29 @@ TEST(NavAgent, ClearWayIsDeliberativeAndReportsDone) {
   EXPECT_EQ(r.cycle().v_mps, 0.0);  // nothing to do: stand still
 }
 
+// NavConfig::learner_reward: the cost-to-go form gives the selector every
+// term but progress; the agent's total_reward() (the experiment's measure)
+// stays the full reward. Driving the 4 m to the desk, the two differ by the
+// progress paid: 20 per metre of the route.
+TEST(NavAgent, TheCostToGoFormGivesTheSelectorEverythingButProgress) {
+  for (const auto form : {learning::NavLearnerReward::kFull, learning::NavLearnerReward::kCostToGo}) {
+    NavConfig nc;
+    nc.learner_reward = form;
+    Rig r({}, nc);
+    r.request_go_to();
+    for (int k = 0; k < 1000 && (k == 0 || r.nav.active_action() != cas::kNoTerm); ++k) (void)r.cycle();
+    ASSERT_EQ(r.nav.active_action(), cas::kNoTerm);
+    ASSERT_LT(std::hypot(r.pose.x_m - r.goal.x_m, r.pose.y_m - r.goal.y_m), 0.2);
+    if (form == learning::NavLearnerReward::kFull) {
+      EXPECT_DOUBLE_EQ(r.nav.learner_reward_sum(), r.nav.total_reward());
+    } else {
+      EXPECT_NEAR(r.nav.total_reward() - r.nav.learner_reward_sum(), learning::kRewardPerProgressM * 4.0,
+                  learning::kRewardPerProgressM * 0.2);
+      EXPECT_LT(r.nav.learner_reward_sum(), learning::kRewardArrival);  // the costs of the drive, then the arrival
+    }
+  }
+}
+
 TEST(NavAgent, ObstacleAheadIsReactiveThenDeliberativeAroundIt) {
   // The point here is the reselection. Around this box the units take about
   // 10 s since the reactive carrot is the far lookahead (63 s before, when a

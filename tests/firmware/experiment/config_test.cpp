@@ -48,7 +48,11 @@ TEST(ExperimentArgs, DefaultsAreValid) {
   EXPECT_EQ(a.cfg.seeds, 30U);
   EXPECT_EQ(a.cfg.policies, (std::vector<std::string>{"q-learning", "intuitive"}));
   EXPECT_EQ(a.cfg.shard, (Shard{0, 1}));
+  EXPECT_EQ(a.cfg.learner_reward, agents::learning::NavLearnerReward::kCostToGo);
   EXPECT_FALSE(a.merge);
+  CliArgs full;
+  ASSERT_EQ(parse({"--learner-reward", "full"}, full), "");
+  EXPECT_EQ(full.cfg.learner_reward, agents::learning::NavLearnerReward::kFull);
 }
 
 TEST(ExperimentArgs, FullCommandLine) {
@@ -109,6 +113,7 @@ TEST(ExperimentArgs, RangeAndNameErrors) {
       {{"--learner-set", "gamma=nan"}, "is not a number"},
       {{"--learner-set", "hold_max_rewards=2.5"}, "hold_max_rewards must be a whole number"},
       {{"--learner-set", "discount_per_decision=2"}, "discount_per_decision must be 0 or 1"},
+      {{"--learner-reward", "per-metre"}, "--learner-reward per-metre: expected full or cost-to-go"},
   });
 }
 

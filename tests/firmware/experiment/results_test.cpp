@@ -10,6 +10,7 @@
 
 #include "fake_runner.hpp"
 #include "marca/agents/learning/nav.hpp"
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/experiment/app.hpp"
 #include "marca/experiment/experiment.hpp"
 
@@ -194,6 +195,93 @@ TEST(ExperimentMerge, RefusesIncompleteDuplicateOrMixedShards) {
   err.clear();
   EXPECT_FALSE(build_results(bad, r, err));
   EXPECT_NE(err.find("episode 3"), std::string::npos) << err;
+}
+
+// An episode that ends short of its goal: the fake runner's episode with
+// the route it left.
+class ShortRunner final : public EpisodeRunner {
+ public:
+  EpisodeOutcome run(const EpisodeSpec& spec, agents::cas::SmartSelector& sel) override {
+    EpisodeOutcome o = inner_.run(spec, sel);
+    o.arrived = false;
+    o.remaining_route_m = 2.5;
+    o.stop_reason = "duration";
+    return o;
+  }
+
+ private:
+  testing::FakeRunner inner_;
+};
+
+// Forwards to a real policy and keeps what each episode's end was worth.
+class TerminalRecorder final : public Policy {
+ public:
+  TerminalRecorder(std::unique_ptr<Policy> inner, std::vector<double>& seen) : inner_(std::move(inner)), seen_(seen) {}
+  agents::cas::SmartSelector& selector() noexcept override { return inner_->selector(); }
+  bool learns() const noexcept override { return inner_->learns(); }
+  double q(std::size_t s, std::size_t a) const noexcept override { return inner_->q(s, a); }
+  void set_evaluation(bool on) noexcept override { inner_->set_evaluation(on); }
+  void end_episode(double terminal_reward) noexcept override {
+    seen_.push_back(terminal_reward);
+    inner_->end_episode(terminal_reward);
+  }
+
+ private:
+  std::unique_ptr<Policy> inner_;
+  std::vector<double>& seen_;
+};
+
+TEST(ExperimentLearnerReward, TheCostToGoFormPaysTheUnfinishedRouteAtTheEpisodesEnd) {
+  for (const auto form : {agents::learning::NavLearnerReward::kCostToGo, agents::learning::NavLearnerReward::kFull}) {
+    ExperimentConfig c = small_config();
+    c.seeds = 1;
+    c.episodes = 3;
+    c.eval_episodes = 1;
+    c.policies = {"q-learning"};
+    c.learner_reward = form;
+    std::vector<double> seen;
+    const PolicyFactory factory = [&seen](std::string_view name, std::uint64_t seed, std::string& error) {
+      std::unique_ptr<Policy> p = make_policy(name, seed, error);
+      return p ? std::make_unique<TerminalRecorder>(std::move(p), seen) : nullptr;
+    };
+    ShortRunner runner;
+    ShardFile s;
+    std::string err;
+    ASSERT_TRUE(run_shard(c, runner, factory, {}, s, err)) << err;
+    ASSERT_EQ(seen.size(), 4U);  // every episode, training and evaluation
+    const double want = form == agents::learning::NavLearnerReward::kCostToGo
+                            ? -agents::learning::kRewardPerProgressM * 2.5
+                            : 0.0;  // the full reward paid the missing progress as it went
+    for (double t : seen) EXPECT_DOUBLE_EQ(t, want);
+    EXPECT_EQ(shard_to_json(s)["config"]["learner_reward"], std::string(agents::learning::to_string(form)));
+  }
+}
+
+TEST(ExperimentLearnerReward, AnotherFormIsAnotherExperiment) {
+  std::vector<ShardFile> parts;
+  for (std::size_t i = 0; i < 2; ++i) {
+    ExperimentConfig c = small_config();
+    c.shard = Shard{i, 2};
+    if (i == 1) c.learner_reward = agents::learning::NavLearnerReward::kFull;
+    parts.push_back(run_one(c));
+  }
+  json r;
+  std::string err;
+  EXPECT_FALSE(build_results(parts, r, err));
+  EXPECT_NE(err.find("another configuration"), std::string::npos) << err;
+  // The form survives the shard file; a shard written before the option had
+  // the full reward, and a name this build does not know is refused.
+  EXPECT_EQ(round_trip(parts[1]).cfg.learner_reward, agents::learning::NavLearnerReward::kFull);
+  EXPECT_EQ(round_trip(parts[0]).cfg.learner_reward, agents::learning::NavLearnerReward::kCostToGo);
+  json j = shard_to_json(parts[0]);
+  j["config"].erase("learner_reward");
+  ShardFile old;
+  ASSERT_TRUE(shard_from_json(j, old, err)) << err;
+  EXPECT_EQ(old.cfg.learner_reward, agents::learning::NavLearnerReward::kFull);
+  j["config"]["learner_reward"] = "per-metre";
+  err.clear();
+  EXPECT_FALSE(shard_from_json(j, old, err));
+  EXPECT_NE(err.find("learner_reward \"per-metre\""), std::string::npos) << err;
 }
 
 TEST(ExperimentMerge, RejectsBrokenShardFiles) {

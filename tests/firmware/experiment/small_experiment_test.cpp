@@ -41,8 +41,10 @@ TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
   std::string err;
   ASSERT_TRUE(gen.load(c.worlds, err)) << err;
   SimEpisodeRunner runner(gen, c.max_episode_s);
+  PolicyFactory factory;
+  ASSERT_TRUE(policy_factory_for(c, factory, err)) << err;
   ShardFile shard;
-  ASSERT_TRUE(run_shard(c, runner, &make_policy, {}, shard, err)) << err;
+  ASSERT_TRUE(run_shard(c, runner, factory, {}, shard, err)) << err;
   nlohmann::json r;
   ASSERT_TRUE(build_results({shard}, r, err)) << err;
   print_report(r, stdout);

@@ -27,6 +27,8 @@ namespace fs = std::filesystem;
 using marca::simrun::MissionOptions;
 using marca::simrun::MissionResult;
 using marca::simrun::run_mission;
+using marca::simrun::MissionSummary;
+namespace learning = marca::agents::learning;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -64,6 +66,7 @@ TEST(SimRunner, DefaultMissionArrivesWithoutCollisions) {
   const nlohmann::json s = summary(dir);
   EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
   EXPECT_EQ(s["stop_reason"], "arrived");
+  EXPECT_EQ(s["remaining_route_m"], 0.0);
   EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
   EXPECT_GT(s["distance_m"].get<double>(), 25.0);
   // The agents drove: the Navigational Agent's deliberative unit most of the way.
@@ -292,6 +295,36 @@ TEST(SimRunnerScenario, ClosedCriticalDoorIsOpenedByThePersonAndReached) {
   EXPECT_NE(acl.find("(inform :sender (agent-identifier :name manipulation) :receiver (set (agent-identifier :name "
                      "plan-sequencer)) :content (done (open-door \"door-meeting\"))"),
             std::string::npos);
+}
+
+// A run cut short: remaining_route_m is the way left (the grid path from the
+// final pose), and with the cost-to-go form the selector was given every
+// term but progress, so the two sums differ by 20 per metre driven along the
+// route: about the route's length less the way left.
+TEST(SimRunner, ARunCutShortReportsTheWayLeftAndTheLearnersReward) {
+  const std::string scen = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml";
+  MissionOptions o = options(scen, out_dir("cut_short"));
+  o.duration_s = 25.0;
+  o.write_files = false;
+  o.nav_learner_reward = learning::NavLearnerReward::kCostToGo;
+  const MissionResult r = run_mission(o);
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const MissionSummary& s = r.summary;
+  ASSERT_FALSE(s.arrived);
+  ASSERT_GT(s.path_length_m, 20.0);
+  EXPECT_GT(s.remaining_route_m, 3.0);
+  EXPECT_LT(s.remaining_route_m, s.path_length_m - 3.0);
+  const double progress_paid = s.total_reward - s.learner_reward;
+  EXPECT_NEAR(progress_paid, learning::kRewardPerProgressM * (s.path_length_m - s.remaining_route_m),
+              learning::kRewardPerProgressM * 3.0);
+  // The full form (the default) gives the selector the reward itself.
+  MissionOptions f = options(scen, out_dir("cut_short_full"));
+  f.duration_s = 25.0;
+  f.write_files = false;
+  const MissionResult rf = run_mission(f);
+  ASSERT_EQ(rf.exit_code, 0) << rf.error;
+  EXPECT_DOUBLE_EQ(rf.summary.learner_reward, rf.summary.total_reward);
+  EXPECT_DOUBLE_EQ(rf.summary.total_reward, s.total_reward);  // the measure does not depend on the form
 }
 
 TEST(SimRunner, SameSeedGivesByteIdenticalOutputsAndAnotherSeedDiffers) {

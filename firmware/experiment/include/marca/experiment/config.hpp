@@ -14,6 +14,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "marca/agents/learning/nav_reward.hpp"
+
 namespace marca::experiment {
 
 // The policies the harness knows: the learners of marca::learning, the
@@ -89,6 +91,12 @@ struct ExperimentConfig {
   // (.a / .b) instead of the prior: a chair that ships with a table learnt
   // elsewhere. Empty: the prior. Part of the recorded configuration.
   std::string warm_start;
+  // What the learners are given as reward (--learner-reward; docs/learning.md,
+  // "The learner's reward"): the full Navigational reward, or its cost-to-go
+  // form with the unfinished route paid at each episode's end. The measure
+  // (every policy's reward per episode) is the full reward either way. Part
+  // of the recorded configuration.
+  agents::learning::NavLearnerReward learner_reward{agents::learning::NavLearnerReward::kCostToGo};
   // Each learner's table after its training episodes is saved to
   // `<save_tables>/seed-<S>/<policy>` (a folder --warm-start reads). Empty: none.
   std::string save_tables;
@@ -105,6 +113,7 @@ struct CliArgs {
   std::string policies_text;
   std::string fig7_text;
   std::vector<std::string> trace_texts;
+  std::string learner_reward_text;
   bool no_plot{false};
   // `marca experiment merge DIR... --out DIR` (or --merge DIR...).
   std::vector<std::string> merge_dirs;

@@ -25,6 +25,8 @@ struct EpisodeSpec {
   std::uint64_t seed{0};
   std::size_t episode{0};  // 0-based; evaluation episodes follow the training ones
   bool evaluation{false};
+  // What the Navigational Agent gives the selector (ExperimentConfig::learner_reward).
+  agents::learning::NavLearnerReward learner_reward{agents::learning::NavLearnerReward::kFull};
 };
 
 // Skill units in the paper's order (HUMAN, DELIBERATIVE, REACTIVE), as
@@ -35,6 +37,8 @@ struct EpisodeOutcome {
   bool ok{false};
   std::string error;               // !ok: what failed (the harness stops)
   double reward{0.0};              // sum of the Navigational reward over the decision steps
+  double learner_reward{0.0};      // sum of what the selector was given (the cost-to-go form or the reward)
+  double remaining_route_m{0.0};   // the way to the goal left at the end (0 when arrived)
   std::uint64_t collisions{0};
   bool arrived{false};
   std::uint64_t human_interventions{0};

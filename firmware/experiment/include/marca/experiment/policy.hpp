@@ -15,6 +15,7 @@
 
 #include "marca/agents/cas/selector.hpp"
 #include "marca/agents/learning/learner.hpp"
+#include "marca/agents/learning/nav.hpp"
 
 namespace marca::experiment {
 
@@ -28,8 +29,10 @@ class Policy {
   [[nodiscard]] virtual double q(std::size_t state, std::size_t action) const noexcept = 0;
   // Evaluation episodes: greedy choices, no updates.
   virtual void set_evaluation(bool on) noexcept = 0;
-  // After every episode (SARSA closes its pending transition).
-  virtual void end_episode() noexcept = 0;
+  // After every episode (SARSA closes its pending transition);
+  // `terminal_reward` is what the end is worth to a learner (the cost-to-go
+  // form's unfinished route, TabularLearner::end_episode).
+  virtual void end_episode(double terminal_reward) noexcept = 0;
   // A learner's table from / to the crash-safe files `<path>.a` / `<path>.b`
   // (docs/learning.md, "Persistence"); the rule has none and does nothing.
   // False with `error` naming the file and what was wrong.
@@ -55,11 +58,18 @@ class Policy {
 // or the value that was wrong, and `cfg` unchanged.
 [[nodiscard]] bool apply_learner_setting(agents::learning::LearnerConfig& cfg, std::string_view text,
                                          std::string& error);
-// The Navigational defaults with every setting applied in order.
-[[nodiscard]] bool learner_config_with(const std::vector<std::string>& settings,
-                                       agents::learning::LearnerConfig& out, std::string& error);
+// The Navigational defaults for a learner given `form` (its prior's scale,
+// nav_learner_config(form)) with every setting applied in order.
+[[nodiscard]] bool learner_config_with(
+    const std::vector<std::string>& settings, agents::learning::LearnerConfig& out, std::string& error,
+    agents::learning::NavLearnerReward form = agents::learning::NavLearnerReward::kFull);
 
 using PolicyFactory =
     std::function<std::unique_ptr<Policy>(std::string_view name, std::uint64_t seed, std::string& error)>;
+
+struct ExperimentConfig;
+// The policies of `cfg`: learners with the defaults of its learner reward
+// form and its --learner-set settings. False with `error` for a bad setting.
+[[nodiscard]] bool policy_factory_for(const ExperimentConfig& cfg, PolicyFactory& out, std::string& error);
 
 }  // namespace marca::experiment

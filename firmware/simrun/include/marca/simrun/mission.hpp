@@ -22,12 +22,13 @@
 #include <string>
 #include <vector>
 
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/sim/geometry.hpp"
 #include "marca/sim/scenario.hpp"
 
 namespace marca::agents::cas {
 class SmartSelector;
-}
+}  // namespace marca::agents::cas
 
 namespace marca::simrun {
 
@@ -60,6 +61,11 @@ struct MissionOptions {
   // The Navigational Agent's Smart Selector; null = the paper's intuitive rule.
   // The caller owns it and may keep it across runs (learning over episodes).
   agents::cas::SmartSelector* nav_selector{nullptr};
+  // What the Navigational Agent gives its selector as reward (NavConfig::
+  // learner_reward): the full reward, or its cost-to-go form, whose
+  // unfinished route the caller pays at the run's end from
+  // MissionSummary::remaining_route_m (the experiment does).
+  agents::learning::NavLearnerReward nav_learner_reward{agents::learning::NavLearnerReward::kFull};
   // Called once on the loaded, cross-checked scenario before the run (the
   // experiment varies start, goal, people and battery this way). It must keep
   // names valid; the runner re-checks the start pose and the goal.
@@ -107,6 +113,10 @@ struct MissionSummary {
   std::uint64_t human_interventions{0};
   std::vector<std::pair<std::string, double>> skill_time_s;
   double total_reward{0.0};          // sum of the Navigational reward over the decision steps
+  double learner_reward{0.0};        // sum of what its selector was given (MissionOptions::nav_learner_reward)
+  // The way to the goal left at the end (0 when arrived): the shortest path
+  // on the map's grid from the final pose, else the straight line.
+  double remaining_route_m{0.0};
   std::uint64_t decisions{0};        // Smart Selector decisions (decision steps)
   std::vector<std::pair<std::string, std::uint64_t>> unit_choices;  // per skill unit: decisions that picked it
   std::vector<FaultRecord> faults;

@@ -157,9 +157,14 @@ class TabularLearner : public cas::SmartSelector {
                     double discount) noexcept;
   // A held transition is open (hold_max_rewards > 0).
   [[nodiscard]] bool holding() const noexcept { return open_.valid; }
-  // The episode ended: SARSA closes its pending transition as terminal
-  // (no bootstrap); the others have nothing pending.
-  void end_episode() noexcept;
+  // The episode ended: a held stretch closes as terminal (no bootstrap) and
+  // SARSA closes its pending transition so. `terminal_reward` is what the
+  // end itself is worth (the cost-to-go form's unfinished route,
+  // nav_unfinished_route_reward()): it joins the open stretch, or, with none
+  // open, is learnt as a terminal transition of the last reward's next state
+  // and unit (where the run ended). Non-finite: counted in bad_rewards and
+  // ignored. Frozen: nothing is learnt.
+  void end_episode(double terminal_reward = 0.0) noexcept;
 
   // ---- unit <-> action ----
   // Maps units by name (select() does the same on every call).
@@ -267,6 +272,14 @@ class TabularLearner : public cas::SmartSelector {
     std::size_t next{0};
   };
   Open open_{};
+  // Where the last reward left the episode: its next state and action (for
+  // end_episode's terminal reward when no stretch is open).
+  struct Last {
+    bool valid{false};
+    std::size_t next{0};
+    std::size_t a{0};
+  };
+  Last last_{};
   // Welford statistics of each pair's update targets (spread_pessimism).
   struct Spread {
     std::uint32_t n{0};

@@ -30,6 +30,16 @@ inline constexpr ActionSet kNavActions{{"human", "deliberative", "reactive"}, kN
 // once sampled at a negative value, lost at once to every untried action.
 inline constexpr double kNavPriorQ = 1.0;
 inline constexpr double kNavPriorOtherQ = -10.0;
+// What the agent gives the learner as reward (nav_reward.hpp explains):
+// the full reward, or its cost-to-go form.
+enum class NavLearnerReward : std::uint8_t { kFull = 0, kCostToGo = 1 };
+// In the cost-to-go form a run's return is what the rest of it costs, so
+// learnt values are negative (about -400 to +50) and an untried action at
+// -10 would look better than the rule's tried one: the greedy choice then
+// tried every unit in every state (the first tuning run: 14 % HUMAN, -13 %
+// against the rule). Its untried actions start below any return of a run
+// that ends within 90 s and leaves less than 20 m of its route.
+inline constexpr double kNavPriorOtherQCostToGo = -1000.0;
 // The greedy choice's pessimism (LearnerConfig::pessimism), in the unit of a
 // held decision's return (tens to hundreds with decision holding).
 inline constexpr double kNavPessimism = 5.0;
@@ -48,11 +58,16 @@ inline constexpr std::uint32_t kNavHoldMaxRewards = 120;
 inline constexpr double kNavEpsilonDecay = 0.99;
 [[nodiscard]] double nav_intuitive_prior(const cas::SelectorState& state,
                                          std::size_t action) noexcept;
+// The same with the others at kNavPriorOtherQCostToGo.
+[[nodiscard]] double nav_intuitive_prior_cost_to_go(const cas::SelectorState& state,
+                                                    std::size_t action) noexcept;
 
 // Defaults for the Navigational Agent (docs/learning.md): gamma 0.9 per
 // decision with decision holding, omega 0.8, epsilon 0.3 -> 0.02 by 0.99
 // per decision, the intuitive prior, the pessimistic greedy choice (fixed
 // and spread-aware).
 [[nodiscard]] LearnerConfig nav_learner_config() noexcept;
+// The defaults for a learner given `form` (the prior's scale follows it).
+[[nodiscard]] LearnerConfig nav_learner_config(NavLearnerReward form) noexcept;
 
 }  // namespace marca::agents::learning

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 #include "marca/agents/learning/nav.hpp"
 
@@ -73,7 +74,33 @@ struct NavRewardTerms {
   [[nodiscard]] double total() const noexcept {
     return energy + time + effort + progress + arrival + failure + safety;
   }
+  // The cost-to-go form (NavLearnerReward::kCostToGo): every term but progress.
+  [[nodiscard]] double without_progress() const noexcept { return total() - progress; }
 };
+
+// What the Navigational Agent hands its Smart Selector as a period's reward
+// (docs/learning.md, "The learner's reward: the cost-to-go form"). The
+// agent's total_reward() (the experiment's measure) is always the full
+// reward.
+//   kFull      the full reward of the period (nav_reward()).
+//   kCostToGo  every term but progress; a run that ends short of its goal
+//              pays kRewardPerProgressM per metre of route it left
+//              (nav_unfinished_route_reward(), given by whoever ends the run:
+//              TabularLearner::end_episode(terminal_reward)). Over a run
+//              the learner's undiscounted sum is then the full reward less
+//              kRewardPerProgressM x the route's length: a constant of the
+//              run's route that no choice of unit changes, so the best
+//              policy is the same, while the return no longer carries how
+//              much route was left (most of its spread).
+// (NavLearnerReward itself is in nav.hpp: the learner's defaults depend on it.)
+[[nodiscard]] std::string_view to_string(NavLearnerReward r) noexcept;
+// "full" | "cost-to-go"; false (out untouched) for anything else.
+[[nodiscard]] bool nav_learner_reward_from_name(std::string_view name, NavLearnerReward& out) noexcept;
+// The route a run left unfinished, as the cost-to-go form's terminal reward:
+// -kRewardPerProgressM per metre. A negative or non-finite distance is 0;
+// the distance counts up to kMaxUnfinishedRouteM.
+inline constexpr double kMaxUnfinishedRouteM = 500.0;
+[[nodiscard]] double nav_unfinished_route_reward(double remaining_m) noexcept;
 
 // Non-finite or negative dt_s and non-finite progress count as 0.
 [[nodiscard]] NavRewardTerms nav_reward_terms(const NavRewardInputs& in) noexcept;

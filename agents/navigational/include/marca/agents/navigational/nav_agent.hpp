@@ -96,6 +96,11 @@ struct NavConfig {
   std::uint8_t prompt_timeout_s{0};
   std::int64_t reselect_period_ms{500};
   double wheel_radius_m{0.165};
+  // What the Smart Selector is given as a period's reward: the full reward,
+  // or its cost-to-go form (every term but progress; whoever ends a run pays
+  // its unfinished route through the learner's end_episode). total_reward()
+  // is the full reward either way (docs/learning.md).
+  learning::NavLearnerReward learner_reward{learning::NavLearnerReward::kFull};
 };
 
 // What the units share: this cycle's inputs and the command they produce.
@@ -278,6 +283,8 @@ class NavigationalAgent final : public cas::CasAgent {
   void note_sentry_stop(bool stopped) noexcept { sentry_stop_ = stopped; }
   // Sum of the reward (docs/learning.md) over every decision period so far.
   [[nodiscard]] double total_reward() const noexcept { return total_reward_; }
+  // Sum of what the Smart Selector was given (NavConfig::learner_reward).
+  [[nodiscard]] double learner_reward_sum() const noexcept { return learner_reward_sum_; }
   // Go-to steps failed by NavConfig::stall_fail_ms.
   [[nodiscard]] std::uint32_t stalls() const noexcept { return stalls_; }
 
@@ -296,6 +303,7 @@ class NavigationalAgent final : public cas::CasAgent {
   [[nodiscard]] double take_reward(bool arrived, bool failed) noexcept;
   learning::NavRewardAccumulator reward_{};
   double total_reward_{0.0};
+  double learner_reward_sum_{0.0};
   double last_goal_distance_m_{-1.0};
   std::int64_t last_cycle_ms_{0};
   bool sentry_stop_{false};
