@@ -15,18 +15,16 @@
 namespace marca::experiment {
 namespace {
 
-// DISABLED_: the learned policy does not beat the rule yet. On this small
-// run (2 seeds x (12 + 4) episodes) Q-learning's greedy policy drives the
-// evaluation episodes exactly as the rule does: 429.5 per episode each
-// since the reactive unit passes doors and the Sentry's rear-swing check is
-// stricter (427.5 each before; 402.5 against 429.8 before variant generator
-// v2; 144.0 against 156.7
-// before the stall time, the spread-aware pessimism and the people who step
-// aside; -55.2 against 18.4 before decision holding); on the 30-seed run it
-// is below the rule (docs/experiment.md, "Status"). Run it with --gtest_also_run_disabled_tests;
-// enable it by removing the prefix once it passes on a run that is not chosen
-// for passing.
-TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
+// The measured protocol in small (docs/experiment.md, "Status"): Q-learning
+// from the shipped table, cost-to-go reward, 2 seeds x (12 + 4) episodes,
+// beats the rule on the same variants. On this commit: 482.4 against 427.2
+// (+12.9 %). It was disabled until a 30-seed run on a configuration fixed
+// before it passed: seeds 11 to 40 gave +8.6 % (paired +36.0 +- 17.6 per
+// episode, 24 of 30 seeds ahead). It fails when the table does not load
+// (run_shard refuses a missing one) or when the learner stops using what the
+// table learnt: REACTIVE on a clear way with a low or medium battery. A cold
+// learner was -2.5 % to +1.4 % on seeds 1 to 10.
+TEST(SmallExperiment, LearnedPolicyBeatsTheRule) {
   ExperimentConfig c;
   c.episodes = 12;
   c.eval_episodes = 4;
@@ -35,6 +33,12 @@ TEST(SmallExperiment, DISABLED_LearnedPolicyBeatsTheRule) {
   c.max_episode_s = 90.0;
   c.policies = {"q-learning", "intuitive"};
   c.quiet = true;
+  // The protocol of the measured run (docs/experiment.md, "Status"): the
+  // learner starts from the table shipped in sim/tables/pretrained (400
+  // episodes of seed 100, toolchain/experiment.sh --fresh makes it again)
+  // and learns from the cost-to-go form of the reward.
+  c.warm_start = std::string(MARCA_SOURCE_DIR) + "/sim/tables/pretrained";
+  c.learner_reward = agents::learning::NavLearnerReward::kCostToGo;
   const std::string d = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/";
   c.worlds = {d + "default.yaml", d + "critical_door.yaml", d + "local_minimum.yaml", d + "person_crossing.yaml"};
   VariantGenerator gen;
