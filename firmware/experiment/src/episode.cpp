@@ -67,7 +67,6 @@ EpisodeOutcome SimEpisodeRunner::run(const EpisodeSpec& spec, agents::cas::Smart
   }
   out.ok = true;
   out.reward = s.total_reward;
-  out.learner_reward = s.learner_reward;
   out.remaining_route_m = s.remaining_route_m;
   out.collisions = s.collisions;
   out.arrived = s.arrived;

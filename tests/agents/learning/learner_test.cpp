@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "fixtures.hpp"
 #include "marca/agents/learning/nav_reward.hpp"
@@ -500,18 +501,35 @@ TEST(Hold, AStretchOfUnchangedStateIsOneTransition) {
 
 // discount_per_decision: a stretch's rewards are summed undiscounted and the
 // next state's value is discounted once, whatever the stretch's length.
-TEST(Hold, PerDecisionDiscountSumsTheStretchAndDiscountsOnce) {
-  NamedUnit reactive("reactive");
-  LearnerConfig c = nav_learner_config();
-  c.hold_max_rewards = 10;
-  c.discount_per_decision = true;
-  static QLearning l(c);
-  l.bind_units({&reactive, nullptr, nullptr, nullptr});
+// A reactive unit bound to a learner that holds up to 10 rewards and
+// discounts per decision, and two states (the learner is static: its tables
+// are large).
+struct PerDecisionHold {
+  static LearnerConfig config() {
+    LearnerConfig c = nav_learner_config();
+    c.hold_max_rewards = 10;
+    c.discount_per_decision = true;
+    return c;
+  }
+  explicit PerDecisionHold(QLearning& learner) : l(learner) {
+    l.bind_units({&reactive, nullptr, nullptr, nullptr});
+    a = l.action_of_unit(0);
+  }
+  NamedUnit reactive{"reactive"};
+  QLearning& l;
   const cas::SelectorState s0 = kNavStateSpace.decode(0);
   const cas::SelectorState s1 = kNavStateSpace.decode(1);
   const std::size_t i0 = kNavStateSpace.index(s0).index;
   const std::size_t i1 = kNavStateSpace.index(s1).index;
-  const std::size_t a = l.action_of_unit(0);
+  std::size_t a{0};
+};
+
+TEST(Hold, PerDecisionDiscountSumsTheStretchAndDiscountsOnce) {
+  const LearnerConfig c = PerDecisionHold::config();
+  static QLearning learner(c);
+  PerDecisionHold h(learner);
+  QLearning& l = h.l;
+  const auto& [s0, s1, i0, i1, a] = std::tie(h.s0, h.s1, h.i0, h.i1, h.a);
   const double max1 = std::max({l.q(i1, 0), l.q(i1, 1), l.q(i1, 2)});
   for (int k = 0; k < 4; ++k) l.reward(s0, 0, 2.0, s0);
   l.reward(s0, 0, 2.0, s1);  // five periods, then the state changes
@@ -523,17 +541,10 @@ TEST(Hold, PerDecisionDiscountSumsTheStretchAndDiscountsOnce) {
 // it joins the open stretch, which closes as terminal; with no stretch open it
 // is learnt as a terminal transition where the last reward left the run.
 TEST(Hold, TheEpisodesEndRewardJoinsTheOpenStretch) {
-  NamedUnit reactive("reactive");
-  LearnerConfig c = nav_learner_config();
-  c.hold_max_rewards = 10;
-  c.discount_per_decision = true;
-  static QLearning l(c);
-  l.bind_units({&reactive, nullptr, nullptr, nullptr});
-  const cas::SelectorState s0 = kNavStateSpace.decode(0);
-  const cas::SelectorState s1 = kNavStateSpace.decode(1);
-  const std::size_t i0 = kNavStateSpace.index(s0).index;
-  const std::size_t i1 = kNavStateSpace.index(s1).index;
-  const std::size_t a = l.action_of_unit(0);
+  static QLearning learner(PerDecisionHold::config());
+  PerDecisionHold h(learner);
+  QLearning& l = h.l;
+  const auto& [s0, s1, i0, i1, a] = std::tie(h.s0, h.s1, h.i0, h.i1, h.a);
   for (int k = 0; k < 3; ++k) l.reward(s0, 0, -1.0, s0);
   l.end_episode(-50.0);
   EXPECT_EQ(l.counters().updates, 1U);

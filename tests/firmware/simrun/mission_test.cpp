@@ -19,6 +19,7 @@
 #include <string>
 
 #include "marca/agents/cas/selector.hpp"
+#include "marca/agents/learning/nav_reward.hpp"
 #include "marca/simrun/mission.hpp"
 
 namespace {

@@ -37,7 +37,6 @@ struct EpisodeOutcome {
   bool ok{false};
   std::string error;               // !ok: what failed (the harness stops)
   double reward{0.0};              // sum of the Navigational reward over the decision steps
-  double learner_reward{0.0};      // sum of what the selector was given (the cost-to-go form or the reward)
   double remaining_route_m{0.0};   // the way to the goal left at the end (0 when arrived)
   std::uint64_t collisions{0};
   bool arrived{false};

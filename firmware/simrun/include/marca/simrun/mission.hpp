@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "marca/agents/learning/nav_reward.hpp"
+#include "marca/agents/learning/nav.hpp"
 #include "marca/sim/geometry.hpp"
 #include "marca/sim/scenario.hpp"
 
