@@ -20,6 +20,7 @@ add_library(marca::agents ALIAS marca_agents)
 target_link_libraries(marca_agents INTERFACE marca::cas marca::acl marca::rt)
 
 # Concrete agents, one folder each (each defines marca::<name>); the umbrella links them.
+add_subdirectory(maps)  # world files (ODE-free), for the team and the simulator
 foreach(sub learning sentry navigational world_modeller agenda planner plan_sequencer manipulation)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})

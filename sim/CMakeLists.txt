@@ -1,19 +1,14 @@
 # sim/: the simulated world and the chair's physics.
-#   marca::sim_world  maps (ROS map_server YAML + PGM), occupancy grid, box merging,
-#                     distance field, places and scenario files. No ODE: the
-#                     controller's World Modeller and the fuzz harness link it.
+#   marca::sim_world  scenario files (on top of marca::maps, the ODE-free map and
+#                     places loaders in agents/maps that the chair uses too).
 #   marca::sim        the ODE chair, world geometry, people, doors and the laser.
 find_package(yaml-cpp REQUIRED)
 
 add_library(marca_sim_world
-  src/pgm.cpp
-  src/map.cpp
-  src/places.cpp
-  src/scenario.cpp
-  src/yaml_util.cpp)
+  src/scenario.cpp)
 add_library(marca::sim_world ALIAS marca_sim_world)
 target_include_directories(marca_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(marca_sim_world PRIVATE yaml-cpp)
+target_link_libraries(marca_sim_world PUBLIC marca::maps PRIVATE yaml-cpp)
 marca_defaults(marca_sim_world STRICT)
 
 # ODE is required, except in a fuzz-only build (which needs only sim_world).

@@ -7,5 +7,5 @@ add_library(marca_team STATIC
 )
 add_library(marca::team ALIAS marca_team)
 target_include_directories(marca_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(marca_team PUBLIC marca::agents marca::controller marca::hmi marca::sim_world)
+target_link_libraries(marca_team PUBLIC marca::agents marca::controller marca::hmi marca::maps)
 marca_defaults(marca_team STRICT)

@@ -5,7 +5,7 @@
 #include <cctype>
 #include <cstdlib>
 
-#include "yaml_util.hpp"
+#include "marca/maps/yaml_util.hpp"
 
 namespace marca::sim {
 

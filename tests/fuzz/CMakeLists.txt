@@ -31,7 +31,7 @@ marca_add_fuzzer(fuzz_acl ${_t}/fuzz/fuzz_acl.cpp LIBS marca::acl)
 marca_add_fuzzer(fuzz_candump ${_t}/fuzz/fuzz_candump.cpp LIBS marca::can)
 marca_add_fuzzer(fuzz_pcap ${_t}/fuzz/fuzz_pcap.cpp LIBS marca::can)
 marca_add_fuzzer(fuzz_dbc ${_t}/fuzz/fuzz_dbc.cpp LIBS marca::sniff)
-marca_add_fuzzer(fuzz_pgm ${_t}/fuzz/fuzz_pgm.cpp LIBS marca::sim_world)
+marca_add_fuzzer(fuzz_pgm ${_t}/fuzz/fuzz_pgm.cpp LIBS marca::maps)
 # Harnesses that live beside the fakes they use:
 marca_add_fuzzer(fuzz_canopen ${_t}/hal/canopen/fuzz_canopen.cpp LIBS marca::canopen
   INCLUDES ${_t}/hal/canopen)

@@ -6,11 +6,11 @@
 #include <cstdlib>
 #include <span>
 
-#include "marca/sim/map.hpp"
-#include "marca/sim/pgm.hpp"
+#include "marca/maps/map.hpp"
+#include "marca/maps/pgm.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto r = marca::sim::parse_pgm(std::span<const std::uint8_t>(data, size), "fuzz.pgm");
+  const auto r = marca::maps::parse_pgm(std::span<const std::uint8_t>(data, size), "fuzz.pgm");
   if (!r.ok()) {
     if (r.error().what.empty()) std::abort();
     return 0;
@@ -23,10 +23,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // The map_server semantics and box merging must cope with whatever parsed.
   if (img.samples.size() <= 4096) {
-    marca::sim::MapInfo info;
-    const auto grid = marca::sim::grid_from_image(img, info);
+    marca::maps::MapInfo info;
+    const auto grid = marca::maps::grid_from_image(img, info);
     std::size_t covered = 0;
-    for (const auto& b : marca::sim::merge_boxes(grid)) covered += static_cast<std::size_t>(b.cells());
+    for (const auto& b : marca::maps::merge_boxes(grid)) covered += static_cast<std::size_t>(b.cells());
     std::size_t blocking = 0;
     for (int y = 0; y < grid.height(); ++y) {
       for (int x = 0; x < grid.width(); ++x) blocking += grid.blocking(x, y) ? 1u : 0u;

@@ -1,8 +1,9 @@
-# Simulator tests: the ODE-free world files (maps, places, scenarios) and the
+# Simulator tests: the scenario files and the lab world (maps and places are
+# tested with their loaders in tests/agents/maps), and the
 # ODE chair, world and laser.
 set(_sim_dir ${CMAKE_CURRENT_SOURCE_DIR}/../../sim)
 marca_add_gtest(sim_world_test
-  SOURCES pgm_test.cpp map_test.cpp places_test.cpp scenario_test.cpp lab_world_test.cpp
+  SOURCES scenario_test.cpp lab_world_test.cpp
   LIBS marca::sim_world)
 target_compile_definitions(sim_world_test PRIVATE MARCA_SIM_DIR="${_sim_dir}")
 if(TARGET marca_sim)

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string_view>
 
-#include "marca/sim/map.hpp"
-#include "marca/sim/places.hpp"
+#include "marca/maps/map.hpp"
+#include "marca/maps/places.hpp"
 
 namespace marca::team {
 
@@ -27,15 +27,15 @@ bool traversable(const w::Place* p) {
   return p != nullptr && p->kind != w::PlaceKind::kBuilding && p->kind != w::PlaceKind::kFloor;
 }
 
-std::string at(const sim::Places& places, int line) {
+std::string at(const maps::Places& places, int line) {
   return places.file + (line > 0 ? ":" + std::to_string(line) : std::string{}) + ": ";
 }
 
 }  // namespace
 
-std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Places& places, std::string& error) {
+std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Places& places, std::string& error) {
   auto out = std::make_unique<WorldFiles>();
-  const sim::OccupancyGrid& g = map.grid;
+  const maps::OccupancyGrid& g = map.grid;
   if (g.width() <= 0 || g.height() <= 0) {
     error = "the map has no cells";
     return nullptr;
@@ -61,7 +61,7 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
   m.grid.cells = out->cells.data();
 
   // Places in file order (the human channel numbers them so), parents later.
-  for (const sim::Place& p : places.places) {
+  for (const maps::Place& p : places.places) {
     if (m.places.add(p.name, kind_of(p.kind), p.pose.x_m, p.pose.y_m, p.pose.theta_rad) == w::kNoIndex) {
       error = at(places, p.line) + "place \"" + p.name + "\" does not fit the agents' world (at most " +
               std::to_string(w::kMaxPlaces) + " places, names up to " + std::to_string(w::kNameBytes) + " bytes)";
@@ -69,11 +69,11 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
     }
   }
   // Areas: grouping nodes, at the mean of what they enclose.
-  for (const sim::Area& a : places.areas) {
+  for (const maps::Area& a : places.areas) {
     double sx = 0.0;
     double sy = 0.0;
     int n = 0;
-    for (const sim::Place& p : places.places) {
+    for (const maps::Place& p : places.places) {
       if (p.parent == a.name) {
         sx += p.pose.x_m;
         sy += p.pose.y_m;
@@ -96,14 +96,14 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
     }
     return true;
   };
-  for (const sim::Area& a : places.areas) {
+  for (const maps::Area& a : places.areas) {
     if (!set_parent(a.name, a.parent, a.line)) return nullptr;
   }
-  for (const sim::Place& p : places.places) {
+  for (const maps::Place& p : places.places) {
     if (!set_parent(p.name, p.parent, p.line)) return nullptr;
   }
   // Links: an open passage without a door becomes containment.
-  for (const sim::Link& l : places.links) {
+  for (const maps::Link& l : places.links) {
     const std::uint8_t a = m.places.find(l.between[0]);
     const std::uint8_t b = m.places.find(l.between[1]);
     const w::Place* pa = m.places.get(a);
@@ -121,7 +121,7 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
       return nullptr;
     }
   }
-  for (const sim::Door& d : places.doors) {
+  for (const maps::Door& d : places.doors) {
     w::Door door;
     if (!door.name.assign(d.name)) {
       error = at(places, d.line) + "door name \"" + d.name + "\" is longer than " + std::to_string(w::kNameBytes) +
@@ -137,7 +137,7 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
     door.critical = d.critical;
     door.has_opener = d.opener;
     door.state = d.critical ? w::DoorState::kUnknown
-                            : (d.state == sim::DoorState::kOpen ? w::DoorState::kOpen : w::DoorState::kClosed);
+                            : (d.state == maps::DoorState::kOpen ? w::DoorState::kOpen : w::DoorState::kClosed);
     if (m.doors.add(door, m.places) == w::kNoIndex) {
       error = at(places, d.line) + "door \"" + d.name + "\" does not fit the agents' world (at most " +
               std::to_string(w::kMaxDoors) + " doors)";
@@ -149,17 +149,17 @@ std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Place
 
 std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml, const std::string& places_yaml,
                                              std::string& error) {
-  auto map = sim::load_map(map_yaml);
+  auto map = maps::load_map(map_yaml);
   if (!map) {
     error = map.error().message();
     return nullptr;
   }
-  auto places = sim::load_places(places_yaml);
+  auto places = maps::load_places(places_yaml);
   if (!places) {
     error = places.error().message();
     return nullptr;
   }
-  if (auto e = sim::check_places_against_map(*places, map->grid)) {
+  if (auto e = maps::check_places_against_map(*places, map->grid)) {
     error = e->message();
     return nullptr;
   }

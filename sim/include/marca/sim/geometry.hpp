@@ -1,18 +1,9 @@
-// Plain 2-D geometry types shared by the map, places, scenario and physics
-// code. Map frame: x east, y north, theta counter-clockwise from +x.
+// The simulator uses the chair's own ODE-free map loaders (agents/maps,
+// marca::maps); this header keeps their names reachable as marca::sim::*.
 #pragma once
 
+#include "marca/maps/geometry.hpp"
+
 namespace marca::sim {
-
-struct Point2 {
-  double x_m{0.0};
-  double y_m{0.0};
-};
-
-struct Pose2 {
-  double x_m{0.0};
-  double y_m{0.0};
-  double theta_rad{0.0};
-};
-
+using namespace marca::maps;  // NOLINT(google-build-using-namespace): one set of loaders, two names
 }  // namespace marca::sim

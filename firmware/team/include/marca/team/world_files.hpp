@@ -1,7 +1,7 @@
 // The agents' world (agents::world::WorldModel) from the map and places files
 // both the chair and the simulator load: the ROS map_server grid, the places
 // with their hierarchy, the doors. Off the real-time path (allocates). The
-// loaders are the ODE-free ones of marca::sim_world.
+// loaders are the ODE-free ones of marca::maps (agents/maps).
 //
 // How the file's notions map onto the model (docs/world-format.md):
 //   places           in file order, so the human channel's place indices agree
@@ -20,10 +20,10 @@
 
 #include "marca/agents/world/world.hpp"
 
-namespace marca::sim {
+namespace marca::maps {
 struct Map;
 struct Places;
-}  // namespace marca::sim
+}  // namespace marca::maps
 
 namespace marca::team {
 
@@ -33,7 +33,7 @@ struct WorldFiles {
 };
 
 // Null and `error` set ("places.yaml:12: ..." style) when something does not fit.
-[[nodiscard]] std::unique_ptr<WorldFiles> world_from_sim(const sim::Map& map, const sim::Places& places,
+[[nodiscard]] std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Places& places,
                                                          std::string& error);
 [[nodiscard]] std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml,
                                                            const std::string& places_yaml, std::string& error);

@@ -1,10 +1,10 @@
 // Typed YAML field access with file:line errors, shared by all loaders.
-#include "yaml_util.hpp"
+#include "marca/maps/yaml_util.hpp"
 
 #include <cmath>
 #include <filesystem>
 
-namespace marca::sim::detail {
+namespace marca::maps::detail {
 
 YAML::Node YamlDoc::load() const {
   std::error_code ec;
@@ -140,4 +140,4 @@ std::string resolve_relative(const std::string& path, const std::string& rel) {
   return (std::filesystem::path(path).parent_path() / r).lexically_normal().string();
 }
 
-}  // namespace marca::sim::detail
+}  // namespace marca::maps::detail

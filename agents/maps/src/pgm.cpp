@@ -1,12 +1,12 @@
 // PGM parser: every malformed input ends in a LoadError naming the file and
 // the problem; no input can make it read out of bounds or allocate unbounded.
-#include "marca/sim/pgm.hpp"
+#include "marca/maps/pgm.hpp"
 
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 
-namespace marca::sim {
+namespace marca::maps {
 namespace {
 
 bool is_space(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
@@ -197,4 +197,4 @@ bool write_pgm(const std::string& path, const PgmImage& image) {
   return static_cast<bool>(out);
 }
 
-}  // namespace marca::sim
+}  // namespace marca::maps

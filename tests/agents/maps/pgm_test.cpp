@@ -1,12 +1,12 @@
 // PGM parser: P5/P2, 8/16-bit, comments, and every malformed-header error.
-#include "marca/sim/pgm.hpp"
+#include "marca/maps/pgm.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-namespace marca::sim {
+namespace marca::maps {
 namespace {
 
 Result<PgmImage> parse(const std::string& s) {
@@ -91,4 +91,4 @@ TEST(Pgm, MissingFileNamesIt) {
 }
 
 }  // namespace
-}  // namespace marca::sim
+}  // namespace marca::maps

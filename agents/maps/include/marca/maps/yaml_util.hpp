@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "marca/sim/geometry.hpp"
-#include "marca/sim/result.hpp"
+#include "marca/maps/geometry.hpp"
+#include "marca/maps/result.hpp"
 
-namespace marca::sim::detail {
+namespace marca::maps::detail {
 
 struct FieldError {
   LoadError error;
@@ -59,4 +59,4 @@ bool as_number(const YAML::Node& n, double& out);
 // Folder of `path` joined with `rel` (unless `rel` is absolute).
 std::string resolve_relative(const std::string& path, const std::string& rel);
 
-}  // namespace marca::sim::detail
+}  // namespace marca::maps::detail

@@ -1,13 +1,13 @@
 // Places file loading and validation.
-#include "marca/sim/places.hpp"
+#include "marca/maps/places.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <map>
 
-#include "yaml_util.hpp"
+#include "marca/maps/yaml_util.hpp"
 
-namespace marca::sim {
+namespace marca::maps {
 
 double Door::width_m() const { return std::hypot(segment[1].x_m - segment[0].x_m, segment[1].y_m - segment[0].y_m); }
 
@@ -199,4 +199,4 @@ std::optional<LoadError> check_places_against_map(const Places& places, const Oc
   return std::nullopt;
 }
 
-}  // namespace marca::sim
+}  // namespace marca::maps

@@ -1,6 +1,6 @@
 // Maps in the map_server format: occupancy semantics, row order, origin,
 // modes, errors with file:line, box merging, the distance field and the DDA.
-#include "marca/sim/map.hpp"
+#include "marca/maps/map.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,10 +8,11 @@
 #include <set>
 #include <tuple>
 
-#include "test_files.hpp"
+#include "../../sim/test_files.hpp"
 
-namespace marca::sim {
+namespace marca::maps {
 namespace {
+namespace test = marca::sim::test;
 
 using test::TempDir;
 
@@ -267,4 +268,4 @@ TEST(GridRay, HitsFirstBlockingCell) {
 }
 
 }  // namespace
-}  // namespace marca::sim
+}  // namespace marca::maps

@@ -1,13 +1,13 @@
 // map_server-compatible map loading, box merging and the distance field.
-#include "marca/sim/map.hpp"
+#include "marca/maps/map.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "yaml_util.hpp"
+#include "marca/maps/yaml_util.hpp"
 
-namespace marca::sim {
+namespace marca::maps {
 
 OccupancyGrid::OccupancyGrid(int width, int height, double resolution_m, Pose2 origin)
     : width_(std::max(width, 0)),
@@ -292,4 +292,4 @@ double cast_ray_grid(const OccupancyGrid& grid, Point2 from, double angle_rad, d
   return max_range_m;
 }
 
-}  // namespace marca::sim
+}  // namespace marca::maps

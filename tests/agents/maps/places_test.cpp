@@ -1,13 +1,14 @@
 // Places files: the schema, every validation error with file:line, and the
 // check against a map.
-#include "marca/sim/places.hpp"
+#include "marca/maps/places.hpp"
 
 #include <gtest/gtest.h>
 
-#include "test_files.hpp"
+#include "../../sim/test_files.hpp"
 
-namespace marca::sim {
+namespace marca::maps {
 namespace {
+namespace test = marca::sim::test;
 
 using test::TempDir;
 
@@ -164,4 +165,4 @@ TEST(Places, DefaultWorldIsValid) {
 }
 
 }  // namespace
-}  // namespace marca::sim
+}  // namespace marca::maps
