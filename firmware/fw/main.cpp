@@ -6,9 +6,12 @@
 // 2 bad arguments or configuration.
 #include <CLI/CLI.hpp>
 
+#include <time.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "marca/controller/bus_recorder.hpp"
@@ -19,6 +22,7 @@
 #include "marca/rt/clock.hpp"
 #include "marca/rt/report.hpp"
 #include "marca/rt/rt_setup.hpp"
+#include "marca/team/chair_team.hpp"
 
 namespace {
 
@@ -116,6 +120,7 @@ int main(int argc, char** argv) {
   bool classic = false;
   bool check_config = false;
   std::uint64_t max_cycles = 0;
+  std::string acl_log_path;
 
   app.add_option("--iface", iface, "SocketCAN interface of the chair's bus, e.g. can0")->required();
   app.add_option("--config", config_path,
@@ -134,6 +139,9 @@ int main(int argc, char** argv) {
   fd_flag->excludes(classic_flag);
   app.add_flag("--check-config", check_config, "load and validate the configuration, print it, and exit");
   app.add_option("--max-cycles", max_cycles, "stop after this many control cycles (0 = run until a signal)");
+  app.add_option("--acl-log", acl_log_path,
+                 "mode marca: write every ACL message the agents exchange to this file (acl.log, FIPA string "
+                 "form with :X-timestamp; marca seqdiag draws it)");
 
   try {
     app.parse(argc, argv);
@@ -157,8 +165,29 @@ int main(int argc, char** argv) {
   if (std::string bad = marca::controller::check_consistency(cfg); !bad.empty()) {
     return usage_error((config_path.empty() ? std::string("configuration") : config_path) + ": " + bad);
   }
+  // The agents and their world are loaded and checked before the bus is touched.
+  std::unique_ptr<marca::team::ChairTeam> chair_team;
+  std::string mode_line;
+  if (cfg.mode == marca::controller::FirmwareMode::kMarca) {
+    timespec rt_ts{};
+    timespec mono_ts{};
+    clock_gettime(CLOCK_REALTIME, &rt_ts);
+    clock_gettime(CLOCK_MONOTONIC, &mono_ts);
+    const std::int64_t utc_offset_ms = (static_cast<std::int64_t>(rt_ts.tv_sec) - mono_ts.tv_sec) * 1000 +
+                                       (static_cast<std::int64_t>(rt_ts.tv_nsec) - mono_ts.tv_nsec) / 1'000'000;
+    chair_team = marca::team::ChairTeam::load(cfg, utc_offset_ms, error);
+    if (chair_team == nullptr) return usage_error(error);
+    mode_line = chair_team->banner();
+  } else {
+    mode_line = std::string("mode joystick: the MARCA agents are not running; the joystick drives through the "
+                            "safety monitor (") +
+                (cfg.mode_set ? "chosen by mode: joystick in " + config_path
+                              : std::string("the built-in default: no configuration names mode: marca")) +
+                ")";
+  }
   if (check_config) {
     print_config(cfg, iface, port_fd);
+    std::printf("%s\n", mode_line.c_str());
     std::printf("configuration ok\n");
     return kExitOk;
   }
@@ -168,6 +197,7 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // a dropped ssh session gets the graceful quick stop too
 
   marca::hal::can::SocketCanPort port;
   marca::hal::can::SocketCanOptions opts{};
@@ -188,6 +218,7 @@ int main(int argc, char** argv) {
   static marca::hal::canhal::CanHal hal(port, clock, cfg.layout);
   if (recorder.recording()) hal.set_tap(&recorder);
   static marca::controller::Controller controller(hal, clock, cfg.controller);
+  if (chair_team != nullptr) controller.set_planner(chair_team.get());
   recorder.start(&hal);
 
   marca::rt::RtSetupConfig rt{};
@@ -196,6 +227,7 @@ int main(int argc, char** argv) {
   const marca::rt::RtSetupResult rt_result = marca::rt::apply_rt_setup(rt);
   std::printf("%s\n", marca::rt::format_rt_setup(rt_result).c_str());
   print_config(cfg, iface, port_fd);
+  std::printf("%s\n", mode_line.c_str());
   std::fflush(stdout);
 
   const marca::hal::LifecycleResult started = controller.start();
@@ -207,18 +239,27 @@ int main(int argc, char** argv) {
     print_counters(hal, controller, recorder, port);
     return kExitBringUp;
   }
-  std::printf("marca-fw: %.*s; SIGTERM or SIGINT stops\n", static_cast<int>(started.reason.size()),
+  if (chair_team != nullptr && !chair_team->start_threads(acl_log_path, clock.now_ns(), error)) {
+    std::fprintf(stderr, "marca-fw: %s\n", error.c_str());
+    (void)controller.stop();
+    recorder.stop();
+    return kExitBringUp;
+  }
+  std::printf("marca-fw: %.*s; SIGTERM, SIGINT or SIGHUP stops\n", static_cast<int>(started.reason.size()),
               started.reason.data());
   std::fflush(stdout);
 
   const std::uint64_t cycles = controller.run(g_stop, max_cycles == 0 ? UINT64_MAX : max_cycles);
+  if (chair_team != nullptr) chair_team->stop_threads();  // the loop has stopped: join the planner, log, saver
 
   const marca::hal::LifecycleResult stopped = controller.stop();
   std::printf("marca-fw: %llu cycles; %.*s\n", static_cast<unsigned long long>(cycles),
               static_cast<int>(stopped.reason.size()), stopped.reason.data());
   recorder.stop();
+  std::printf("%s\n", cfg.mode == marca::controller::FirmwareMode::kMarca ? "mode marca" : mode_line.c_str());
   std::printf("%s", marca::rt::format_text(controller.timing_report()).c_str());
   print_counters(hal, controller, recorder, port);
+  if (chair_team != nullptr) std::printf("%s\n", chair_team->summary().c_str());
   port.close();
   return kExitOk;
 }

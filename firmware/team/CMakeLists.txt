@@ -4,8 +4,9 @@
 add_library(marca_team STATIC
   src/team.cpp
   src/world_files.cpp
+  src/chair_team.cpp
 )
 add_library(marca::team ALIAS marca_team)
 target_include_directories(marca_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(marca_team PUBLIC marca::agents marca::controller marca::hmi marca::maps)
+target_link_libraries(marca_team PUBLIC marca::agents marca::controller marca::hmi marca::maps marca::rt Threads::Threads)
 marca_defaults(marca_team STRICT)

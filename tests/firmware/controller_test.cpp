@@ -239,6 +239,54 @@ TEST(Controller, SupervisionExpiryForcesSafeStop) {
   EXPECT_TRUE(c->ctl.safety().stopped());  // EXPIRED is latched in the executive until restart
 }
 
+// A filter that owns the laser checks (as the Team's Sentry does) and can
+// report a fault of its own.
+class LaserOwningFilter final : public MotionPlanner {
+ public:
+  bool fault{false};
+  bool plan(const Pose2d&, const marca::hal::SensorSnapshot&, std::int64_t, Twist&) noexcept override {
+    return false;
+  }
+  FilterVerdict filter(const Twist& wanted, const marca::hal::SensorSnapshot&, std::int64_t,
+                       bool) noexcept override {
+    FilterVerdict v{};
+    v.twist = wanted;
+    if (fault) {
+      v.reflex_stop = true;
+      v.quick_stop = true;
+      v.reason = "Sentry: laser stale";
+    }
+    return v;
+  }
+  void emit(marca::hal::ActuatorCommand&) noexcept override {}
+  bool owns_laser_checks() const noexcept override { return true; }
+};
+
+TEST(Controller, AFilterThatOwnsTheLaserChecksTakesThemFromTheSafetyMonitor) {
+  auto c = started();
+  LaserOwningFilter f;
+  c->ctl.set_planner(&f);
+  EXPECT_FALSE(c->ctl.safety().judges_laser());
+  c->bench.joystick.state.y = 0.5f;
+  c->run(100);
+  // A stale laser is the filter's to judge: the monitor does not latch it twice.
+  c->bench.laser.scanning = false;
+  c->run(60);
+  EXPECT_EQ(c->ctl.safety().latched() & kStopLaserStale, 0u) << c->ctl.safety().reason();
+  // The filter's quick stop is latched in the cycle it is reported, with its reason.
+  f.fault = true;
+  c->run(1);
+  EXPECT_TRUE(c->ctl.safety().stopped());
+  EXPECT_NE(c->ctl.safety().latched() & kStopSentry, 0u);
+  EXPECT_TRUE(contains(c->ctl.safety().reason(), "Sentry: laser stale")) << c->ctl.safety().reason();
+  EXPECT_TRUE(c->ctl.command().quick_stop);
+  EXPECT_FALSE(c->ctl.command().enable);
+  c->expect_quick_stop_next();
+  // Removing the filter gives the checks back to the monitor.
+  c->ctl.set_planner(nullptr);
+  EXPECT_TRUE(c->ctl.safety().judges_laser());
+}
+
 TEST(Controller, GoToPointMissionArrivesAndStops) {
   auto c = started();
   GoToPoint go;

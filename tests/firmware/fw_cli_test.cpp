@@ -116,4 +116,69 @@ TEST(MarcaFwLink, NoOdeAndNoSimulatorCode) {
   EXPECT_EQ(ode.out, "0\n") << ode.out;
 }
 
+// Mode marca: the world files are loaded and checked before the bus is touched
+// (the interface named here does not exist, so reaching the bus would exit 1).
+TEST(MarcaFwCli, ModeMarcaChecksTheWorldBeforeTheBusAndSaysWhereItIsWrong) {
+  const std::string lab = std::string(MARCA_SOURCE_DIR) + "/sim/worlds/lab/";
+  const std::string world = "world:\n  map: " + lab + "lab.yaml\n  places: " + lab + "places.yaml\n";
+  {
+    const Outcome r = run("--iface nosuchcan0 --config " +
+                          temp_file("fw_unknown_start.yaml", "mode: marca\n" + world + "  start: kitchn\n"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(has(r, "fw_unknown_start.yaml:5:10: world.start: no place \"kitchn\"")) << r.out;
+  }
+  {
+    const Outcome r = run("--iface nosuchcan0 --config " + temp_file("fw_no_world.yaml", "mode: marca\n"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(has(r, "fw_no_world.yaml:1:7: mode marca needs world.map")) << r.out;
+  }
+  {
+    const Outcome r = run("--iface nosuchcan0 --config " +
+                          temp_file("fw_missing_map.yaml",
+                                    "mode: marca\nworld:\n  map: no-such-map.yaml\n  places: " + lab +
+                                        "places.yaml\n  start: lab\n"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(has(r, "no-such-map.yaml")) << r.out;  // resolved against the config's folder
+  }
+  {
+    const Outcome r = run("--iface nosuchcan0 --config " +
+                          temp_file("fw_in_wall.yaml", "mode: marca\n" + world + "  start: [0.1, 0.1, 0]\n"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(has(r, "inside a wall or off the map")) << r.out;
+  }
+  {
+    const Outcome r = run("--iface nosuchcan0 --config " +
+                          temp_file("fw_bad_mode.yaml", "mode: autopilot\n"));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(has(r, "mode: 'autopilot' (use marca or joystick)")) << r.out;
+  }
+}
+
+TEST(MarcaFwCli, AMapLargerThanTheTeamHoldsIsRefusedWithTheNumbers) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream pgm(dir + "fw_big.pgm", std::ios::binary);
+    pgm << "P5\n1006 1674\n255\n" << std::string(1006U * 1674U, static_cast<char>(254));
+  }
+  (void)temp_file("fw_big.yaml", "image: fw_big.pgm\nresolution: 0.03\norigin: [0, 0, 0]\nnegate: 0\n"
+                                 "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  (void)temp_file("fw_big_places.yaml", "places:\n  - name: \"ward\"\n    kind: room\n    pose: [1.0, 1.0, 0]\n");
+  const Outcome r = run("--iface nosuchcan0 --config " +
+                        temp_file("fw_big_cfg.yaml", "mode: marca\nworld:\n  map: fw_big.yaml\n  places: "
+                                                     "fw_big_places.yaml\n  start: ward\n"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(has(r, "map 1006 x 1674 = 1.68 M cells; this build holds 0.52 M")) << r.out;
+}
+
+TEST(MarcaFwCli, TheSitlConfigurationLoadsTheLabTeamAndAnnouncesTheMode) {
+  const Outcome r =
+      run("--iface vcan0 --check-config --config " + std::string(MARCA_SOURCE_DIR) + "/firmware/config/sitl-lab.yaml");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(has(r, "mode marca: World Modeller, Agenda, Planner, Plan Sequencer, Navigational")) << r.out;
+  EXPECT_TRUE(has(r, "start \"lab\" (8.00, 8.00, 0.00)")) << r.out;
+  const Outcome j = run("--iface vcan0 --check-config");
+  EXPECT_EQ(j.code, 0) << j.out;
+  EXPECT_TRUE(has(j, "mode joystick: the MARCA agents are not running")) << j.out;
+}
+
 }  // namespace

@@ -250,6 +250,18 @@ FileCheck check_learner_file(std::span<const std::uint8_t> bytes, Algorithm algo
   return c;
 }
 
+bool TabularLearner::copy_persisted_from(const TabularLearner& other) noexcept {
+  if (other.algorithm_ != algorithm_ || other.table_count_ != table_count_ || other.space_.size() != space_.size() ||
+      other.actions_.count != actions_.count) {
+    return false;
+  }
+  tables_ = other.tables_;
+  epsilon_ = other.epsilon_;
+  seq_ = other.seq_;
+  counters_.decisions = other.counters_.decisions;
+  return true;
+}
+
 PersistResult TabularLearner::save(std::string_view path) {
   PersistResult r;
   const std::string base(path);

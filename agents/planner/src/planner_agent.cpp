@@ -372,6 +372,11 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
     }
     if (!ok) continue;
     plan_ = scratch_;
+    // The legs go out before the request that lets a step start (PlanSink).
+    if (sink_ != nullptr && !sink_->on_plan(plan_)) {
+      fail("the plan's grid legs could not be handed on");
+      return;
+    }
     exec_ = adopt_subgoal(task_, term_.root());
     if (exec_ == kNoTerm) {
       fail("cannot hold the plan");

@@ -8,12 +8,24 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <sstream>
 
 namespace marca::controller {
+
+const char* mode_name(FirmwareMode m) noexcept { return m == FirmwareMode::kMarca ? "marca" : "joystick"; }
+
+const char* learning_mode_name(LearningMode m) noexcept {
+  switch (m) {
+    case LearningMode::kRule: return "rule";
+    case LearningMode::kFrozen: return "frozen";
+    case LearningMode::kOnline: return "online";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -37,6 +49,13 @@ class Parser {
     return false;
   }
   const std::string& error() const { return error_; }
+  std::string where(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    std::ostringstream os;
+    os << source_;
+    if (m.line >= 0) os << ':' << m.line + 1 << ':' << m.column + 1;
+    return os.str();
+  }
 
   // A mapping whose keys are all in `known`.
   bool map(const YAML::Node& n, const std::string& where, std::initializer_list<const char*> known) {
@@ -165,11 +184,106 @@ bool parse_node(Parser& p, const YAML::Node& n, const std::string& where, NodeLa
   return true;
 }
 
+// mode, world, planner, learning, chair: what the MARCA agents need.
+bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
+  if (const YAML::Node m = root["mode"]) {
+    std::string v;
+    if (!p.scalar(m, "mode", v)) return false;
+    if (v == "marca") {
+      cfg.mode = FirmwareMode::kMarca;
+    } else if (v == "joystick") {
+      cfg.mode = FirmwareMode::kJoystick;
+    } else {
+      return p.fail(m, "mode: '" + v + "' (use marca or joystick)");
+    }
+    cfg.mode_set = true;
+  }
+  if (const YAML::Node w = root["world"]) {
+    WorldConfig& wc = cfg.world;
+    if (!p.map(w, "world", {"map", "places", "start"}) || !p.text(w, "map", "world", wc.map_path) ||
+        !p.text(w, "places", "world", wc.places_path)) {
+      return false;
+    }
+    if (const YAML::Node st = w["start"]) {
+      wc.where = p.where(st);
+      if (st.IsScalar()) {
+        wc.start_place = st.Scalar();
+        wc.start_is_pose = false;
+        if (wc.start_place.empty()) return p.fail(st, "world.start: empty (a place label, or [x, y, theta])");
+      } else if (st.IsSequence() && st.size() == 3) {
+        double v[3] = {0.0, 0.0, 0.0};
+        for (std::size_t i = 0; i < 3; ++i) {
+          std::string s;
+          if (!p.scalar(st[i], "world.start", s)) return false;
+          const auto [q, ec] = std::from_chars(s.data(), s.data() + s.size(), v[i]);
+          if (ec != std::errc{} || q != s.data() + s.size() || !std::isfinite(v[i])) {
+            return p.fail(st[i], "world.start: '" + s + "' is not a number");
+          }
+        }
+        wc.start_is_pose = true;
+        wc.start_place.clear();
+        wc.start_x_m = v[0];
+        wc.start_y_m = v[1];
+        wc.start_theta_rad = v[2];
+      } else {
+        return p.fail(st, "world.start: expected a place label or [x_m, y_m, theta_rad]");
+      }
+    }
+  }
+  if (const YAML::Node n = root["planner"]) {
+    PlannerThreadConfig& t = cfg.planner;
+    if (!p.map(n, "planner", {"priority", "cpu", "period_ms"}) ||
+        !p.integer(n, "priority", "planner", t.fifo_priority, 0, 98) ||
+        !p.integer(n, "cpu", "planner", t.cpu, -1, 1023) ||
+        !p.integer(n, "period_ms", "planner", t.period_ms, 1, 1000)) {
+      return false;
+    }
+  }
+  if (const YAML::Node n = root["learning"]) {
+    LearningConfig& l = cfg.learning;
+    std::string mode;
+    if (!p.map(n, "learning", {"mode", "state_dir", "save_every_min"}) || !p.text(n, "mode", "learning", mode) ||
+        !p.text(n, "state_dir", "learning", l.state_dir) ||
+        !p.integer(n, "save_every_min", "learning", l.save_every_min, 1, 24 * 60)) {
+      return false;
+    }
+    if (n["mode"]) {
+      if (mode == "rule") {
+        l.mode = LearningMode::kRule;
+      } else if (mode == "frozen") {
+        l.mode = LearningMode::kFrozen;
+      } else if (mode == "online") {
+        l.mode = LearningMode::kOnline;
+      } else {
+        return p.fail(n["mode"], "learning.mode: '" + mode + "' (use rule, frozen or online)");
+      }
+    }
+    if (n["state_dir"] && l.state_dir.empty()) return p.fail(n["state_dir"], "learning.state_dir: empty");
+  }
+  if (const YAML::Node n = root["chair"]) {
+    ChairOutline& c = cfg.chair;
+    if (!p.map(n, "chair", {"footprint_front_m", "footprint_rear_m", "width_m"}) ||
+        !p.real(n, "footprint_front_m", "chair", c.front_m, 0.05, 2.0) ||
+        !p.real(n, "footprint_rear_m", "chair", c.rear_m, 0.0, 2.0) ||
+        !p.real(n, "width_m", "chair", c.width_m, 0.2, 2.0)) {
+      return false;
+    }
+  }
+  if (cfg.mode == FirmwareMode::kMarca && (cfg.world.map_path.empty() || cfg.world.places_path.empty() ||
+                                           (!cfg.world.start_is_pose && cfg.world.start_place.empty()))) {
+    const YAML::Node at = root["world"] ? root["world"] : root["mode"];
+    return p.fail(at, "mode marca needs world.map, world.places and world.start (a place label or [x, y, theta])");
+  }
+  return true;
+}
+
 bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   if (!root || root.IsNull()) return true;  // empty file: all defaults
-  if (!p.map(root, "top level", {"bus", "nodes", "drives", "laser", "bms", "joystick", "controller", "safety"})) {
+  if (!p.map(root, "top level", {"mode", "world", "planner", "learning", "chair", "bus", "nodes", "drives", "laser",
+                                 "bms", "joystick", "controller", "safety"})) {
     return false;
   }
+  if (!parse_marca(p, root, cfg)) return false;
   DeviceLayout& l = cfg.layout;
   ControllerConfig& c = cfg.controller;
 
@@ -362,7 +476,15 @@ bool load_config_file(const std::string& path, FirmwareConfig& out, std::string&
   }
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_config(ss.str(), path, out, error);
+  FirmwareConfig cfg = out;
+  if (!parse_config(ss.str(), path, cfg, error)) return false;
+  // Relative world files are relative to this file, wherever marca-fw runs.
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (std::string* f : {&cfg.world.map_path, &cfg.world.places_path}) {
+    if (!f->empty() && std::filesystem::path(*f).is_relative()) *f = (dir / *f).lexically_normal().string();
+  }
+  out = cfg;
+  return true;
 }
 
 }  // namespace marca::controller

@@ -210,6 +210,13 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
         target = Twist{};
       }
       reflex = f.reflex_stop;
+      if (f.quick_stop) {
+        // A fault the filter owns: latched like the monitor's own, in this cycle.
+        safety_.latch_now(kStopSentry, f.reason);
+        cmd.enable = false;
+        cmd.quick_stop = true;
+        reflex = true;
+      }
     }
     if (reflex) {
       target = Twist{};

@@ -22,6 +22,7 @@ const char* stop_cause_name(std::uint32_t c) noexcept {
     case kStopButton: return "stop button";
     case kStopExternal: return "stop requested";
     case kStopLaserStuck: return "laser stuck";
+    case kStopSentry: return "Sentry";
     default: return "?";
   }
 }
@@ -98,6 +99,18 @@ void SafetyMonitor::describe(std::uint32_t cause, std::int64_t now_ns) noexcept 
   }
 }
 
+void SafetyMonitor::latch_now(std::uint32_t cause, const char* why) noexcept {
+  if ((latched_ & cause) != 0) return;
+  if (latched_ == 0) {
+    ++counters_.stops;
+    std::snprintf(reason_.data(), reason_.size(), "%s", why != nullptr ? why : stop_cause_name(cause));
+  }
+  for (std::uint32_t bit = 0; bit < kStopCauseCount; ++bit) {
+    if ((cause & (1u << bit)) != 0) ++counters_.by_cause[bit];
+  }
+  latched_ |= cause;
+}
+
 void SafetyMonitor::step(const SafetyInputs& in) noexcept {
   const hal::SensorSnapshot& s = *in.snapshot;
   last_ = in.snapshot;
@@ -106,7 +119,7 @@ void SafetyMonitor::step(const SafetyInputs& in) noexcept {
   if (!s.drives_trusted) c |= kStopDrivesUntrusted;
   if (in.read_status == hal::HalStatus::kError) c |= kStopHalError;
   if (in.supervision_expired) c |= kStopSupervision;
-  if (cfg_.require_laser) {
+  if (cfg_.require_laser && judge_laser_) {
     const std::int64_t since = s.laser.stamp_ns > start_ns_ ? s.laser.stamp_ns : start_ns_;
     if (now - since > static_cast<std::int64_t>(cfg_.laser_stale_ms) * kNsPerMs) c |= kStopLaserStale;
     watch_laser(s);

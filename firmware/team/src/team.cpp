@@ -151,6 +151,7 @@ const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept
   for (cas::CasAgent* a : all()) a->set_utc_offset_ms(cfg_.utc_offset_ms);
   planner_.set_utc_offset_ms(cfg_.utc_offset_ms);
   seq_.set_utc_offset_ms(cfg_.utc_offset_ms);
+  planner_.set_plan_sink(this);  // legs before the plan (PlanSink)
   wm_.set_initial_pose(start);
   if (!wm_.add_pose_subscriber(ids_.nav)) return "pose subscriber table full";
   agents::navigational::FactorConfig fc = cfg_.factors;
@@ -179,9 +180,9 @@ bool Team::plan(const controller::Pose2d& /*pose*/, const hal::SensorSnapshot& s
   drain_person_inbox();
   wm_.cycle(s, now_ms_);
   agenda_.cycle(now_ms_);
+  take_legs();
   seq_.step(now_ms_);
   manip_.step(now_ms_);
-  take_legs();
   feed_path();
   const agents::world_modeller::PoseEstimate est = wm_.pose();
   const nav::Pose2 pose{est.pose.x_m, est.pose.y_m, est.pose.theta_rad};
@@ -204,7 +205,18 @@ controller::FilterVerdict Team::filter(const controller::Twist& wanted, const ha
   const agents::sentry::Pose pose{est.pose.x_m, est.pose.y_m, est.pose.theta_rad};
   const agents::sentry::Twist w{stopped ? 0.0 : wanted.v_mps, stopped ? 0.0 : wanted.omega_rad_s};
   verdict_ = sentry_.cycle(s, pose, w, now_ns, utc_ms(now_ns));
-  controller::FilterVerdict f{{verdict_.command.v_mps, verdict_.command.omega_rad_s}, verdict_.stop};
+  controller::FilterVerdict f{};
+  f.twist = {verdict_.command.v_mps, verdict_.command.omega_rad_s};
+  f.reflex_stop = verdict_.stop;
+  // The laser faults the Sentry owns latch a quick stop in the controller (the
+  // other fault reflexes mirror causes the SafetyMonitor latches itself; an
+  // obstacle or a predicted contact is a reflex stop, not a fault).
+  constexpr std::uint32_t kLatching = agents::sentry::kReflexLaserStale | agents::sentry::kReflexLaserStuck;
+  if (verdict_.quick_stop && (verdict_.reflexes & kLatching) != 0) {
+    f.quick_stop = true;
+    f.reason = (verdict_.reflexes & agents::sentry::kReflexLaserStale) != 0 ? "Sentry: laser stale"
+                                                                            : "Sentry: laser stuck";
+  }
   if (verdict_.stop) ++counters_.sentry_reflex_cycles;
   nav_.note_sentry_stop(verdict_.stop);
   if (seq_.blocked()) {
@@ -341,27 +353,31 @@ void Team::collect_prompts() noexcept {
 // ---- grid legs from the planner lane to the Navigational Agent
 
 void Team::take_legs() noexcept {
-  Leg leg{};
-  for (std::size_t k = 0; k < legs_ring_.capacity() && legs_ring_.try_pop(leg); ++k) {
-    ++counters_.legs_received;
-    if (leg.count == 0) {  // the marker of a new plan: forget the old legs
-      leg_count_ = 0;
-      fed_step_ = cas::kNoTerm;
-      continue;
-    }
-    if (leg_count_ < legs_.size()) legs_[leg_count_++] = leg;
+  // The newest plan's legs replace the old ones (an older plan still in the
+  // ring was superseded before the loop saw it).
+  for (std::size_t k = 0; k < plans_ring_.capacity() && plans_ring_.try_pop(incoming_); ++k) {
+    counters_.legs_received += static_cast<std::uint32_t>(incoming_.count);
+    leg_count_ = std::min(incoming_.count, legs_.size());
+    for (std::size_t i = 0; i < leg_count_; ++i) legs_[i] = incoming_.legs[i];
+    fed_step_ = cas::kNoTerm;
   }
 }
 
 void Team::feed_path() noexcept {
   const cas::TermRef step = seq_.current_step();
   if (step == fed_step_ || step == cas::kNoTerm) return;
+  // A step of a plan the loop has just heard of: its legs were pushed before
+  // the plan's request was sent (PlanSink), so they are in the ring now.
+  take_legs();
   fed_step_ = step;
   const acl::TermView t = seq_.skb().terms().view(step);
   if (cas::action_kind(t) != cas::ActionKind::kGoTo) return;
   const Leg* leg = leg_for(t.child(1).text());  // (go-to <place>)
-  if (leg != nullptr &&
-      nav_.set_planned_path(std::span<const nav::Point2>(leg->points.data(), leg->count), leg->place_pose)) {
+  if (leg == nullptr) {
+    ++counters_.steps_without_leg;
+    return;
+  }
+  if (nav_.set_planned_path(std::span<const nav::Point2>(leg->points.data(), leg->count), leg->place_pose)) {
     ++counters_.paths_set;
   }
 }
@@ -369,21 +385,16 @@ void Team::feed_path() noexcept {
 // ---------------------------------------------------------------------------
 // The planner lane
 
-void Team::step_planner(std::int64_t now_ns) noexcept {
-  planner_.step(utc_ms(now_ns));
-  const std::uint32_t made = planner_.planner_counters().plans_made;
-  if (made == planner_plans_seen_) return;
-  planner_plans_seen_ = made;
-  // A new plan: a marker, then one leg per go-to step.
-  if (!legs_ring_.try_push(Leg{})) {
-    ++counters_.legs_dropped;
-    return;
-  }
-  const agents::planner::Plan& p = planner_.plan();
+void Team::step_planner(std::int64_t now_ns) noexcept { planner_.step(utc_ms(now_ns)); }
+
+bool Team::on_plan(const agents::planner::Plan& p) noexcept {
+  outgoing_.plan = planner_.planner_counters().plans_made + 1U;
+  outgoing_.count = 0;
   for (std::size_t k = 0; k < p.count; ++k) {
     const agents::planner::PlanStep& s = p.steps[k];
     if (s.kind != cas::ActionKind::kGoTo || s.path.count == 0) continue;
-    Leg leg{};
+    Leg& leg = outgoing_.legs[outgoing_.count];
+    leg = Leg{};
     const agents::world::Place* place = world_.places.get(s.place);
     if (place == nullptr || !leg.place.assign(place->name.view())) continue;
     leg.place_pose = nav::Point2{place->x_m, place->y_m};
@@ -392,8 +403,13 @@ void Team::step_planner(std::int64_t now_ns) noexcept {
     }
     leg.count = s.path.count;
     align_doors(leg, world_.doors, world_.grid, cfg_.door_approach_m);
-    if (!legs_ring_.try_push(leg)) ++counters_.legs_dropped;
+    ++outgoing_.count;
   }
+  if (!plans_ring_.try_push(outgoing_)) {
+    ++counters_.plans_refused;
+    return false;
+  }
+  return true;
 }
 
 }  // namespace marca::team

@@ -41,6 +41,60 @@ TEST_F(Flow, ThreeStepPlanRunsRequestAgreeDoneThroughEveryAgent) {
   expect_nothing_left();
 }
 
+// The plan's grid legs are handed over (PlanSink) before the Plan Sequencer is
+// asked to execute the plan, so no step can start before its leg is there.
+struct RecordingSink final : planner::PlanSink {
+  const PlannerAgent* planner{nullptr};
+  bool accept{true};
+  int calls{0};
+  std::size_t steps{0};
+  std::size_t legs_with_points{0};
+  std::uint32_t requests_sent_before{0};
+  bool on_plan(const planner::Plan& p) noexcept override {
+    ++calls;
+    steps = p.count;
+    legs_with_points = 0;
+    for (std::size_t k = 0; k < p.count; ++k) {
+      if (p.steps[k].kind == cas::ActionKind::kGoTo && p.steps[k].path.count > 0) ++legs_with_points;
+    }
+    requests_sent_before = planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)];
+    return accept;
+  }
+};
+
+TEST_F(Flow, ThePlansLegsAreHandedOverBeforeTheSequencerIsAsked) {
+  RecordingSink sink;
+  sink.planner = planner.get();
+  planner->set_plan_sink(&sink);
+  ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
+  run(60);
+  EXPECT_EQ(agenda->achieved, 1);
+  ASSERT_EQ(sink.calls, 1);
+  EXPECT_EQ(sink.steps, 3U);
+  EXPECT_EQ(sink.legs_with_points, 2U);  // both go-to steps carry their grid leg
+  // Nothing was requested of anyone when the legs went out; afterwards the
+  // execute-plan request was.
+  EXPECT_EQ(sink.requests_sent_before, 0U);
+  EXPECT_GE(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)], 1U);
+  EXPECT_EQ(seq->sequencer_counters().steps_done, 3U);
+}
+
+TEST_F(Flow, APlanWhoseLegsCannotBeHandedOverIsNeverSent) {
+  RecordingSink sink;
+  sink.planner = planner.get();
+  sink.accept = false;
+  planner->set_plan_sink(&sink);
+  ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
+  run(60);
+  EXPECT_GE(sink.calls, 1);
+  EXPECT_EQ(agenda->achieved, 0);
+  EXPECT_EQ(agenda->failed, 1);
+  EXPECT_EQ(agenda->last_failure, "the plan's grid legs could not be handed on");
+  EXPECT_EQ(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)], 0U);
+  EXPECT_EQ(seq->sequencer_counters().steps_done, 0U);
+  EXPECT_EQ(drive.starts, 0);
+}
+
 TEST_F(Flow, CancelDuringTheSecondElementaryActionChainsAndForgetsEverything) {
   person.answer_with = false;  // the person has not opened the door yet
   ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);

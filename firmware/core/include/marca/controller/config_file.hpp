@@ -12,16 +12,66 @@
 
 namespace marca::controller {
 
+// What marca-fw runs: the MARCA agents (the product), or the controller core
+// alone with the joystick and the safety monitor (chosen on purpose, announced
+// at start and in the timing report; never a fallback).
+enum class FirmwareMode : std::uint8_t { kJoystick, kMarca };
+[[nodiscard]] const char* mode_name(FirmwareMode m) noexcept;
+
+// Where the chair is and what it knows of the building (mode marca). Paths
+// are resolved against the configuration file's folder by load_config_file.
+struct WorldConfig {
+  std::string map_path;     // ROS map_server YAML
+  std::string places_path;  // places.yaml (docs/world-format.md)
+  std::string start_place;  // a place label (e.g. the charging dock), or empty with start_pose
+  bool start_is_pose{false};
+  double start_x_m{0.0};
+  double start_y_m{0.0};
+  double start_theta_rad{0.0};
+  std::string where;        // "FILE:LINE:COL" of world.start, for errors found later
+};
+
+// The Planner Agent's thread (mode marca): off the loop, fed over the lanes.
+struct PlannerThreadConfig {
+  int fifo_priority{0};     // 0 = normal scheduling; 1..98 SCHED_FIFO (keep it below the loop's)
+  int cpu{-1};              // -1 = not pinned
+  std::uint32_t period_ms{10};
+};
+
+// The Navigational Agent's Smart Selector on the chair.
+enum class LearningMode : std::uint8_t { kRule, kFrozen, kOnline };
+[[nodiscard]] const char* learning_mode_name(LearningMode m) noexcept;
+struct LearningConfig {
+  LearningMode mode{LearningMode::kRule};  // rule: the paper's intuitive rule, no table
+  std::string state_dir{"/var/lib/marca"};  // holds nav-q-learning.a / .b (crash-safe pair)
+  std::uint32_t save_every_min{10};        // online: also saved at the end of each mission
+};
+
+// The chair's outline about the axle (the Sentry's footprint, the planner's).
+struct ChairOutline {
+  double front_m{0.60};
+  double rear_m{0.50};
+  double width_m{0.70};
+};
+
 struct FirmwareConfig {
   hal::canhal::DeviceLayout layout{hal::canhal::DeviceLayout::wheelchair()};
   ControllerConfig controller{};
+  FirmwareMode mode{FirmwareMode::kJoystick};
+  bool mode_set{false};  // the file said which mode (else the built-in default)
+  WorldConfig world{};
+  PlannerThreadConfig planner{};
+  LearningConfig learning{};
+  ChairOutline chair{};
 };
 
-// Every key is optional (missing keys keep the defaults); unknown keys, wrong
+// Every key is optional (missing keys keep the defaults; mode marca needs the
+// world section); unknown keys, wrong
 // types and out-of-range values are errors. The result is validated as a whole
 // (layout and controller) before true is returned; out is untouched on error.
 [[nodiscard]] bool parse_config(std::string_view text, std::string_view source, FirmwareConfig& out,
                                 std::string& error);
+// Also resolves world.map and world.places against the file's folder.
 [[nodiscard]] bool load_config_file(const std::string& path, FirmwareConfig& out, std::string& error);
 
 // Cross-checks that need both halves (the controller's wheel limit within the

@@ -109,7 +109,11 @@ class Controller {
 
   // The agents slot: nullptr removes it. Lockstep hosts call it between cycles;
   // a planner's output still passes safety and the drive limits.
-  void set_planner(MotionPlanner* planner) noexcept { planner_ = planner; }
+  // The laser checks go with it when it owns them (one owner per check).
+  void set_planner(MotionPlanner* planner) noexcept {
+    planner_ = planner;
+    safety_.set_judge_laser(planner == nullptr || !planner->owns_laser_checks());
+  }
   // Thread-safe requests, applied at the next safety step.
   void request_reset() noexcept { reset_flag_.store(true, std::memory_order_release); }
   void request_stop() noexcept { stop_flag_.store(true, std::memory_order_release); }

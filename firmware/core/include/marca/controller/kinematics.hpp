@@ -109,6 +109,10 @@ struct FilterVerdict {
   Twist twist{};
   // A reflex: zero at once this cycle (no slew ramp); not a latched stop.
   bool reflex_stop{false};
+  // A fault the filter owns (the Sentry's laser checks): the controller
+  // latches a quick stop (kStopSentry) in this cycle, with `reason` (static text).
+  bool quick_stop{false};
+  const char* reason{nullptr};
 };
 
 // What the "agents" slot of the task table plugs in: plan() in the agents
@@ -129,6 +133,10 @@ class MotionPlanner {
     return {wanted, false};
   }
   virtual void emit(hal::ActuatorCommand& /*cmd*/) noexcept {}
+  // True when the filter judges the laser (staleness, stuck scans): the
+  // SafetyMonitor then leaves those checks to it (one owner per check,
+  // docs/architecture.md "Who owns which safety check").
+  [[nodiscard]] virtual bool owns_laser_checks() const noexcept { return false; }
 };
 
 struct GoToPointConfig {

@@ -23,8 +23,9 @@ enum StopCause : std::uint32_t {
   kStopButton = 1u << 6,           // the joystick's stop button
   kStopExternal = 1u << 7,         // request_stop() (operator, host, simulator)
   kStopLaserStuck = 1u << 8,       // new scans keep identical ranges while the chair moves
+  kStopSentry = 1u << 9,           // the agents' filter latched a fault it owns (laser stale/stuck)
 };
-inline constexpr std::size_t kStopCauseCount = 9;
+inline constexpr std::size_t kStopCauseCount = 10;
 [[nodiscard]] const char* stop_cause_name(std::uint32_t single_cause) noexcept;
 
 // Every alarm but "low SoC" stops the chair.
@@ -71,6 +72,13 @@ class SafetyMonitor {
 
   // Applied at the next step(); refused (counted, reason kept) while a cause is present.
   void request_reset() noexcept { reset_requested_ = true; }
+  // Latches `cause` now, with `why` as the reason when it is the first cause
+  // (the drive task calls it for the filter's quick stop).
+  void latch_now(std::uint32_t cause, const char* why) noexcept;
+  // Whether this monitor judges the laser (staleness, stuck scans). Off when
+  // the agents' filter owns those checks (controller::MotionPlanner).
+  void set_judge_laser(bool on) noexcept { judge_laser_ = on; }
+  [[nodiscard]] bool judges_laser() const noexcept { return judge_laser_; }
   void request_stop() noexcept { stop_requested_ = true; }
 
   [[nodiscard]] bool stopped() const noexcept { return latched_ != 0; }
@@ -85,6 +93,7 @@ class SafetyMonitor {
   void describe(std::uint32_t cause, std::int64_t now_ns) noexcept;
 
   SafetyConfig cfg_;
+  bool judge_laser_{true};
   std::int64_t start_ns_{0};
   std::int64_t last_joystick_ns_{0};
   std::uint32_t latched_{0};

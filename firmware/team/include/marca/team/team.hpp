@@ -12,9 +12,9 @@
 //                                       Plan Sequencer's block holds it at zero
 //   drive task (emit)                   prompts for the person, renumbered on
 //                                       one wire sequence
-//   planner lane (lane 1, off the loop) step_planner(): the Planner Agent, by a
-//                                       thread of its own (marca-fw) or between
-//                                       cycles (the lockstep simulator)
+//   planner lane (lane 1, off the loop) step_planner(): the Planner Agent, on a
+//                                       thread of its own (marca-fw, marca sim
+//                                       --realtime) or between cycles (lockstep)
 //
 // docs/architecture.md draws it; docs/agents-wiring.md lists every link.
 #pragma once
@@ -79,7 +79,8 @@ struct TeamCounters {
   std::uint32_t prompts_dropped{0};        // more prompts in one cycle than a command carries
   std::uint32_t bad_prompt_frames{0};      // a unit produced a frame the codec refused
   std::uint32_t legs_received{0};          // grid legs handed over by the planner lane
-  std::uint32_t legs_dropped{0};           // leg ring full: navigation drives the straight line instead
+  std::uint32_t plans_refused{0};          // plan ring full: the Planner failed that task (never a plan without legs)
+  std::uint32_t steps_without_leg{0};      // a go-to step started with no grid leg (a world without a grid)
   std::uint32_t paths_set{0};
   std::uint32_t sentry_reflex_cycles{0};
   std::uint32_t blocked_cycles{0};         // the Plan Sequencer held the chair
@@ -108,6 +109,14 @@ struct Leg {
 void align_doors(Leg& leg, const agents::world::DoorTable& doors, const agents::world::GridView& grid,
                  double approach_m) noexcept;
 
+// Every grid leg of one plan, handed from the planner lane to the loop lane as
+// one object (PlanSink): a step of the plan never starts before its leg is there.
+struct PlanLegs {
+  std::uint32_t plan{0};  // the Planner's plans_made at hand-over
+  std::array<Leg, agents::planner::kMaxPlanSteps> legs{};
+  std::size_t count{0};
+};
+
 // What other threads may read while the loop runs (published each cycle).
 struct TeamStatus {
   std::atomic<std::uint32_t> done{0};       // the Agenda's goals achieved
@@ -117,7 +126,7 @@ struct TeamStatus {
   std::atomic<bool> blocked{false};         // the Plan Sequencer holds the chair
 };
 
-class Team final : public controller::MotionPlanner {
+class Team final : public controller::MotionPlanner, private agents::planner::PlanSink {
  public:
   // `world` is filled (places, doors, grid view over caller-owned cells) and
   // outlives the team. Construct off the real-time path (use make()).
@@ -140,6 +149,9 @@ class Team final : public controller::MotionPlanner {
   [[nodiscard]] controller::FilterVerdict filter(const controller::Twist& wanted, const hal::SensorSnapshot& s,
                                                  std::int64_t now_ns, bool stopped) noexcept override;
   void emit(hal::ActuatorCommand& cmd) noexcept override;
+  // The Sentry judges the laser (stale, stuck) with TeamConfig::sentry's
+  // limits; the SafetyMonitor leaves those checks to it.
+  [[nodiscard]] bool owns_laser_checks() const noexcept override { return true; }
 
   // ---- the planner lane: one thread only (never the loop's)
   void step_planner(std::int64_t now_ns) noexcept;
@@ -197,6 +209,8 @@ class Team final : public controller::MotionPlanner {
   void drain_person_inbox() noexcept;
   void take_legs() noexcept;
   void feed_path() noexcept;
+  // agents::planner::PlanSink, on the planner lane.
+  [[nodiscard]] bool on_plan(const agents::planner::Plan& plan) noexcept override;
 
   agents::world::WorldModel& world_;
   TeamConfig cfg_;
@@ -215,9 +229,10 @@ class Team final : public controller::MotionPlanner {
   agents::manipulation::ManipulationAgent manip_;
   agents::sentry::SentryAgent sentry_;
 
-  // Planner lane -> loop lane: grid legs of the newest plan.
-  rt::Ring<Leg, 16> legs_ring_{};
-  std::uint32_t planner_plans_seen_{0};
+  // Planner lane -> loop lane: the grid legs of each new plan, whole.
+  rt::Ring<PlanLegs, 4> plans_ring_{};
+  PlanLegs outgoing_{};  // planner lane: built here, then pushed
+  PlanLegs incoming_{};  // loop lane: popped here
   std::array<Leg, agents::planner::kMaxPlanSteps> legs_{};
   std::size_t leg_count_{0};
   agents::cas::TermRef fed_step_{agents::cas::kNoTerm};

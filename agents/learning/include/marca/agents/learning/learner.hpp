@@ -215,6 +215,11 @@ class TabularLearner : public cas::SmartSelector {
   // default table is installed, used_default is set and ok is false.
   [[nodiscard]] PersistResult load(std::string_view path);
   [[nodiscard]] std::uint64_t sequence() const noexcept { return seq_; }
+  // What save() writes (tables, visits, epsilon, sequence, decisions), copied
+  // from a learner of the same algorithm and shape without allocating: the
+  // loop copies its learner into a shadow that a non-real-time thread then
+  // saves. False (nothing copied) when the two differ in algorithm or shape.
+  [[nodiscard]] bool copy_persisted_from(const TabularLearner& other) noexcept;
 
  protected:
   TabularLearner(Algorithm algorithm, std::size_t table_count, const StateSpace& space,

@@ -63,6 +63,18 @@ struct PlannerCounters {
   std::uint32_t cancelled{0};
 };
 
+// Whoever hands a plan's grid legs on to the acting agents. The Planner calls
+// it with each new plan before it asks the Plan Sequencer to execute that plan,
+// so the legs are published before any step of the plan can start (a lane's
+// messages and the sink's publication are both release-ordered on the
+// planner's thread). False: the legs could not be handed on; the Planner then
+// fails the task instead of sending a plan whose legs would be missing.
+class PlanSink {
+ public:
+  virtual ~PlanSink() = default;
+  [[nodiscard]] virtual bool on_plan(const Plan& plan) noexcept = 0;
+};
+
 class PlannerAgent final : public cas::CasAgent {
  public:
   // `workspace` must hold the grid's cells (GridWorkspace<N>::view()).
@@ -73,6 +85,8 @@ class PlannerAgent final : public cas::CasAgent {
   // Set-up (before the thread starts): inflates the grid. kNoGrid is allowed:
   // the plan then has no waypoints and navigation refines the legs itself.
   [[nodiscard]] GridStatus configure_grid() noexcept;
+  // Set-up: where new plans are handed over (nullptr: nobody; see PlanSink).
+  void set_plan_sink(PlanSink* sink) noexcept { sink_ = sink; }
 
   void step(std::int64_t now_ms) noexcept;
   void step_task(rt::TaskContext& tc) noexcept {
@@ -123,6 +137,7 @@ class PlannerAgent final : public cas::CasAgent {
 
   const world::WorldModel& world_;
   PlannerConfig cfg_;
+  PlanSink* sink_{nullptr};
   RouteGraph graph_{};
   GridPlanner grid_;
   std::array<world::DoorState, world::kMaxDoors> door_state_{};

@@ -1,0 +1,34 @@
+# marca-fw on the virtual chair of the lab world (SITL): `marca chair --iface
+# vcan0` runs sim/scenarios/default.yaml's chair on the bus, and
+#   marca-fw --iface vcan0 --classic --config firmware/config/sitl-lab.yaml
+# drives it with the MARCA agents. Keys not given keep firmware/config/default.yaml's
+# values; docs/deploy.md documents every key. Relative paths are relative to this file.
+
+mode: marca
+
+world:
+  map: ../../sim/worlds/lab/lab.yaml
+  places: ../../sim/worlds/lab/places.yaml
+  start: lab                  # the scenario's start, (8.00, 8.00, 0.00)
+
+planner:
+  priority: 0                 # SCHED_FIFO priority; 0 = normal (it never holds the loop up)
+  cpu: -1
+  period_ms: 10
+
+learning:
+  mode: rule                  # rule | frozen | online (tables in state_dir)
+  state_dir: /var/lib/marca
+  save_every_min: 10
+
+chair:                        # the simulated chair's outline about the axle
+  footprint_front_m: 0.60
+  footprint_rear_m: 0.50
+  width_m: 0.70
+
+controller:
+  wheel_radius_m: 0.17        # the simulated chair's wheels (sim/include/marca/sim/world.hpp)
+  track_m: 0.56
+
+laser:
+  profile: classic            # vcan0 in the SITL tests is a classic CAN bus
