@@ -28,7 +28,7 @@ target_sources(marca PRIVATE marca/cmd_seqdiag.cpp)
 target_link_libraries(marca PRIVATE marca::seqdiag)
 # `marca sim` exists only where the simulator is built (not in the chair build).
 if(TARGET marca::sim_runner)
-  target_sources(marca PRIVATE marca/cmd_sim.cpp)
+  target_sources(marca PRIVATE marca/cmd_sim.cpp marca/cmd_chair.cpp)
   target_compile_definitions(marca PRIVATE MARCA_HAVE_SIM=1)
 endif()
 if(TARGET marca::experiment)

@@ -58,6 +58,7 @@ controller:
   max_yaw_accel_rad_s2: 2.0
   max_wheel_rad_s: 10         # must not exceed drives.max_velocity_rad_s
   failed_tolerance_cycles: 3  # supervision: failing cycles before EXPIRED (safe stop)
+  budget_scale: 1             # multiplies every task's time budget (1 on the chair; see sitl-lab.yaml)
 
 safety:
   laser_stale_ms: 300         # no scan for this long: latched quick stop

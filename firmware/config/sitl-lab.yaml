@@ -29,6 +29,19 @@ chair:                        # the simulated chair's outline about the axle
 controller:
   wheel_radius_m: 0.17        # the simulated chair's wheels (sim/include/marca/sim/world.hpp)
   track_m: 0.56
+  # The SITL tests run inside user-mode Linux, whose kernel runs every process
+  # under ptrace: a task that takes 50 us on the chair's kernel takes 300-700 us
+  # at p99 there (the timing report shows the real figures against these
+  # budgets). Never on the chair: there the budgets are the ones in controller.hpp.
+  budget_scale: 10
 
 laser:
   profile: classic            # vcan0 in the SITL tests is a classic CAN bus
+
+# User-mode Linux (the SITL tests' kernel) sometimes runs the chair's process
+# 100+ ms late; on the chair these are 100 ms. Both stay below the 300 ms the
+# drives allow our heartbeat, which is what stops the chair when marca-fw dies.
+drives:
+  tpdo_timeout_ms: 250        # TPDO1 age that makes a drive untrusted
+joystick:
+  timeout_ms: 250             # no frame for this long: joystick not alive

@@ -4,10 +4,9 @@
 // recordings and prints the timing report and counters.
 // Exit codes: 0 clean shutdown, 1 the bus or the chair could not be brought up,
 // 2 bad arguments or configuration.
-#include <CLI/CLI.hpp>
-
 #include <time.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -29,7 +28,9 @@ namespace {
 std::atomic<bool> g_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
-extern "C" void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
+extern "C" void on_signal(int) {
+  g_stop.store(true, std::memory_order_relaxed);
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitBringUp = 1;
@@ -53,15 +54,17 @@ void print_config(const marca::controller::FirmwareConfig& c, const std::string&
   }
   std::printf("  controller node %u, SYNC %u us, heartbeat %u ms, RX budget %u frames/cycle\n",
               static_cast<unsigned>(l.controller_id), static_cast<unsigned>(l.sync_period_us),
-              static_cast<unsigned>(l.heartbeat_period_ms), static_cast<unsigned>(l.rx_budget_frames));
+              static_cast<unsigned>(l.heartbeat_period_ms),
+              static_cast<unsigned>(l.rx_budget_frames));
   std::printf("  laser %s, %u beams at %u Hz\n",
               l.laser.profile == marca::hal::devices::LaserProfile::kFd ? "CAN FD" : "classic",
               static_cast<unsigned>(l.laser.beam_count), static_cast<unsigned>(l.laser.rate_hz));
   const auto& k = c.controller;
-  std::printf("  period %lld us, wheel radius %.3f m, track %.3f m, max %.2f m/s forward, %.2f m/s "
-              "reverse, %.2f rad/s yaw\n",
-              static_cast<long long>(k.period_us), k.geometry.wheel_radius_m, k.geometry.track_m,
-              k.limits.max_forward_mps, k.limits.max_reverse_mps, k.limits.max_yaw_rate_rad_s);
+  std::printf(
+      "  period %lld us, wheel radius %.3f m, track %.3f m, max %.2f m/s forward, %.2f m/s "
+      "reverse, %.2f rad/s yaw\n",
+      static_cast<long long>(k.period_us), k.geometry.wheel_radius_m, k.geometry.track_m,
+      k.limits.max_forward_mps, k.limits.max_reverse_mps, k.limits.max_yaw_rate_rad_s);
 }
 
 void print_counters(const marca::hal::canhal::CanHal& hal, const marca::controller::Controller& ctl,
@@ -69,33 +72,43 @@ void print_counters(const marca::hal::canhal::CanHal& hal, const marca::controll
   const auto& h = hal.counters();
   const auto& m = hal.master().counters();
   const auto& p = port.counters();
-  std::printf("CAN port: tx %llu, rx %llu, tx queue full %llu, bus-off %llu, rx overflow %llu, error frames %llu\n",
-              static_cast<unsigned long long>(p.tx), static_cast<unsigned long long>(p.rx),
-              static_cast<unsigned long long>(p.tx_full), static_cast<unsigned long long>(p.bus_off_events),
-              static_cast<unsigned long long>(p.rx_overflow), static_cast<unsigned long long>(p.error_frames));
-  std::printf("HAL: rx %llu (budget hits %llu), tx %llu (retried %llu, superseded %llu, backlog overflow %llu, "
-              "errors %llu), trust losses %llu, velocity rejected %llu, laser scans %llu\n",
-              static_cast<unsigned long long>(h.rx_frames), static_cast<unsigned long long>(h.rx_budget_hits),
-              static_cast<unsigned long long>(h.tx_frames), static_cast<unsigned long long>(h.tx_retried),
-              static_cast<unsigned long long>(h.tx_superseded),
-              static_cast<unsigned long long>(h.tx_backlog_overflow), static_cast<unsigned long long>(h.tx_errors),
-              static_cast<unsigned long long>(h.trust_losses), static_cast<unsigned long long>(h.velocity_rejected),
-              static_cast<unsigned long long>(h.laser_scans));
-  std::printf("CANopen: rejected format %u, length %u, value %u, unknown id %u, unexpected node %u, "
-              "unexpected %u, EMCY %u, SDO failures %u\n",
-              m.rejected_format, m.rejected_length, m.rejected_value, m.rejected_unknown_id,
-              m.rejected_unexpected_node, m.rejected_unexpected, m.emcy_rx, m.sdo_failures);
-  std::printf("devices: laser rejects %u, BMS rejects %u, joystick rejects %u\n", hal.laser().rejects().total,
-              hal.bms().rejects().total, hal.joystick().rejects().total);
+  std::printf(
+      "CAN port: tx %llu, rx %llu, tx queue full %llu, bus-off %llu, rx overflow %llu, error "
+      "frames %llu\n",
+      static_cast<unsigned long long>(p.tx), static_cast<unsigned long long>(p.rx),
+      static_cast<unsigned long long>(p.tx_full), static_cast<unsigned long long>(p.bus_off_events),
+      static_cast<unsigned long long>(p.rx_overflow),
+      static_cast<unsigned long long>(p.error_frames));
+  std::printf(
+      "HAL: rx %llu (budget hits %llu), tx %llu (retried %llu, superseded %llu, backlog overflow "
+      "%llu, "
+      "errors %llu), trust losses %llu, velocity rejected %llu, laser scans %llu\n",
+      static_cast<unsigned long long>(h.rx_frames),
+      static_cast<unsigned long long>(h.rx_budget_hits),
+      static_cast<unsigned long long>(h.tx_frames), static_cast<unsigned long long>(h.tx_retried),
+      static_cast<unsigned long long>(h.tx_superseded),
+      static_cast<unsigned long long>(h.tx_backlog_overflow),
+      static_cast<unsigned long long>(h.tx_errors), static_cast<unsigned long long>(h.trust_losses),
+      static_cast<unsigned long long>(h.velocity_rejected),
+      static_cast<unsigned long long>(h.laser_scans));
+  std::printf(
+      "CANopen: rejected format %u, length %u, value %u, unknown id %u, unexpected node %u, "
+      "unexpected %u, EMCY %u, SDO failures %u\n",
+      m.rejected_format, m.rejected_length, m.rejected_value, m.rejected_unknown_id,
+      m.rejected_unexpected_node, m.rejected_unexpected, m.emcy_rx, m.sdo_failures);
+  std::printf("devices: laser rejects %u, BMS rejects %u, joystick rejects %u\n",
+              hal.laser().rejects().total, hal.bms().rejects().total,
+              hal.joystick().rejects().total);
   const auto& s = ctl.safety().counters();
   std::printf("safety: stops %llu, resets %llu (refused %llu), last reason: %.*s\n",
               static_cast<unsigned long long>(s.stops), static_cast<unsigned long long>(s.resets),
-              static_cast<unsigned long long>(s.resets_refused), static_cast<int>(ctl.safety().reason().size()),
-              ctl.safety().reason().data());
+              static_cast<unsigned long long>(s.resets_refused),
+              static_cast<int>(ctl.safety().reason().size()), ctl.safety().reason().data());
   const auto r = rec.counters();
-  std::printf("recorder: %llu frames written, %llu overflow, %llu write errors, %llu events\n",
-              static_cast<unsigned long long>(r.recorded), static_cast<unsigned long long>(r.overflow),
-              static_cast<unsigned long long>(r.write_errors), static_cast<unsigned long long>(r.events));
+  std::printf(
+      "recorder: %llu frames written, %llu overflow, %llu write errors, %llu events\n",
+      static_cast<unsigned long long>(r.recorded), static_cast<unsigned long long>(r.overflow),
+      static_cast<unsigned long long>(r.write_errors), static_cast<unsigned long long>(r.events));
 }
 
 }  // namespace
@@ -121,27 +134,42 @@ int main(int argc, char** argv) {
   bool check_config = false;
   std::uint64_t max_cycles = 0;
   std::string acl_log_path;
+  std::string state_dir;
 
   app.add_option("--iface", iface, "SocketCAN interface of the chair's bus, e.g. can0")->required();
   app.add_option("--config", config_path,
                  "YAML configuration (bus layout, drive scaling, controller limits); the built-in "
                  "defaults are firmware/config/default.yaml");
-  app.add_option("--record-candump", candump_path, "record every frame sent and received to this candump log");
-  app.add_option("--record-pcap", pcap_path, "record every frame sent and received to this pcap file");
-  app.add_option("--period-us", period_us, "control period in microseconds (default 10000 = 100 Hz, from the config)")
+  app.add_option("--record-candump", candump_path,
+                 "record every frame sent and received to this candump log");
+  app.add_option("--record-pcap", pcap_path,
+                 "record every frame sent and received to this pcap file");
+  app.add_option("--period-us", period_us,
+                 "control period in microseconds (default 10000 = 100 Hz, from the config)")
       ->check(CLI::Range(100LL, 100000LL));
-  app.add_option("--priority", priority, "SCHED_FIFO priority 1..99 for the control thread (0 = normal scheduling)")
+  app.add_option("--priority", priority,
+                 "SCHED_FIFO priority 1..99 for the control thread (0 = normal scheduling)")
       ->check(CLI::Range(0, 99));
-  app.add_option("--cpu", cpu, "pin the control thread to this CPU (-1 = not pinned)")->check(CLI::Range(-1, 1023));
-  auto* fd_flag = app.add_flag("--fd", fd, "CAN FD bus: FD frames on the port, the laser's FD profile (default)");
+  app.add_option("--cpu", cpu, "pin the control thread to this CPU (-1 = not pinned)")
+      ->check(CLI::Range(-1, 1023));
+  auto* fd_flag = app.add_flag(
+      "--fd", fd, "CAN FD bus: FD frames on the port, the laser's FD profile (default)");
   auto* classic_flag =
-      app.add_flag("--classic", classic, "classic CAN bus: no FD frames, the laser's classic profile (136 beams)");
+      app.add_flag("--classic", classic,
+                   "classic CAN bus: no FD frames, the laser's classic profile (136 beams)");
   fd_flag->excludes(classic_flag);
-  app.add_flag("--check-config", check_config, "load and validate the configuration, print it, and exit");
-  app.add_option("--max-cycles", max_cycles, "stop after this many control cycles (0 = run until a signal)");
-  app.add_option("--acl-log", acl_log_path,
-                 "mode marca: write every ACL message the agents exchange to this file (acl.log, FIPA string "
-                 "form with :X-timestamp; marca seqdiag draws it)");
+  app.add_flag("--check-config", check_config,
+               "load and validate the configuration, print it, and exit");
+  app.add_option("--max-cycles", max_cycles,
+                 "stop after this many control cycles (0 = run until a signal)");
+  app.add_option(
+      "--acl-log", acl_log_path,
+      "mode marca: write every ACL message the agents exchange to this file (acl.log, FIPA string "
+      "form with :X-timestamp; marca seqdiag draws it)");
+  app.add_option("--state-dir", state_dir,
+                 "mode marca: the folder for the learnt table and the last pose (overrides "
+                 "learning.state_dir; "
+                 "systemd's StateDirectory)");
 
   try {
     app.parse(argc, argv);
@@ -156,14 +184,17 @@ int main(int argc, char** argv) {
     return usage_error(error);
   }
   if (period_us != 0) cfg.controller.period_us = period_us;
+  if (!state_dir.empty()) cfg.learning.state_dir = state_dir;
   if (classic) {
     cfg.layout.laser = marca::hal::devices::LaserConfig::nominal_classic();
   } else if (fd && cfg.layout.laser.profile != marca::hal::devices::LaserProfile::kFd) {
     cfg.layout.laser = marca::hal::devices::LaserConfig::nominal_fd();
   }
-  const bool port_fd = fd || (!classic && cfg.layout.laser.profile == marca::hal::devices::LaserProfile::kFd);
+  const bool port_fd =
+      fd || (!classic && cfg.layout.laser.profile == marca::hal::devices::LaserProfile::kFd);
   if (std::string bad = marca::controller::check_consistency(cfg); !bad.empty()) {
-    return usage_error((config_path.empty() ? std::string("configuration") : config_path) + ": " + bad);
+    return usage_error((config_path.empty() ? std::string("configuration") : config_path) + ": " +
+                       bad);
   }
   // The agents and their world are loaded and checked before the bus is touched.
   std::unique_ptr<marca::team::ChairTeam> chair_team;
@@ -173,17 +204,20 @@ int main(int argc, char** argv) {
     timespec mono_ts{};
     clock_gettime(CLOCK_REALTIME, &rt_ts);
     clock_gettime(CLOCK_MONOTONIC, &mono_ts);
-    const std::int64_t utc_offset_ms = (static_cast<std::int64_t>(rt_ts.tv_sec) - mono_ts.tv_sec) * 1000 +
-                                       (static_cast<std::int64_t>(rt_ts.tv_nsec) - mono_ts.tv_nsec) / 1'000'000;
+    const std::int64_t utc_offset_ms =
+        (static_cast<std::int64_t>(rt_ts.tv_sec) - mono_ts.tv_sec) * 1000 +
+        (static_cast<std::int64_t>(rt_ts.tv_nsec) - mono_ts.tv_nsec) / 1'000'000;
     chair_team = marca::team::ChairTeam::load(cfg, utc_offset_ms, error);
     if (chair_team == nullptr) return usage_error(error);
     mode_line = chair_team->banner();
   } else {
-    mode_line = std::string("mode joystick: the MARCA agents are not running; the joystick drives through the "
-                            "safety monitor (") +
-                (cfg.mode_set ? "chosen by mode: joystick in " + config_path
-                              : std::string("the built-in default: no configuration names mode: marca")) +
-                ")";
+    mode_line =
+        std::string(
+            "mode joystick: the MARCA agents are not running; the joystick drives through the "
+            "safety monitor (") +
+        (cfg.mode_set ? "chosen by mode: joystick in " + config_path
+                      : std::string("the built-in default: no configuration names mode: marca")) +
+        ")";
   }
   if (check_config) {
     print_config(cfg, iface, port_fd);
@@ -219,6 +253,7 @@ int main(int argc, char** argv) {
   if (recorder.recording()) hal.set_tap(&recorder);
   static marca::controller::Controller controller(hal, clock, cfg.controller);
   if (chair_team != nullptr) controller.set_planner(chair_team.get());
+  recorder.set_safety_source(&controller);
   recorder.start(&hal);
 
   marca::rt::RtSetupConfig rt{};
@@ -232,8 +267,8 @@ int main(int argc, char** argv) {
 
   const marca::hal::LifecycleResult started = controller.start();
   if (!started.ok) {
-    std::fprintf(stderr, "marca-fw: bring-up failed: %.*s\n", static_cast<int>(started.reason.size()),
-                 started.reason.data());
+    std::fprintf(stderr, "marca-fw: bring-up failed: %.*s\n",
+                 static_cast<int>(started.reason.size()), started.reason.data());
     (void)hal.deactivate();
     recorder.stop();
     print_counters(hal, controller, recorder, port);
@@ -245,18 +280,20 @@ int main(int argc, char** argv) {
     recorder.stop();
     return kExitBringUp;
   }
-  std::printf("marca-fw: %.*s; SIGTERM, SIGINT or SIGHUP stops\n", static_cast<int>(started.reason.size()),
-              started.reason.data());
+  std::printf("marca-fw: %.*s; SIGTERM, SIGINT or SIGHUP stops\n",
+              static_cast<int>(started.reason.size()), started.reason.data());
   std::fflush(stdout);
 
   const std::uint64_t cycles = controller.run(g_stop, max_cycles == 0 ? UINT64_MAX : max_cycles);
-  if (chair_team != nullptr) chair_team->stop_threads();  // the loop has stopped: join the planner, log, saver
+  if (chair_team != nullptr)
+    chair_team->stop_threads();  // the loop has stopped: join the planner, log, saver
 
   const marca::hal::LifecycleResult stopped = controller.stop();
   std::printf("marca-fw: %llu cycles; %.*s\n", static_cast<unsigned long long>(cycles),
               static_cast<int>(stopped.reason.size()), stopped.reason.data());
   recorder.stop();
-  std::printf("%s\n", cfg.mode == marca::controller::FirmwareMode::kMarca ? "mode marca" : mode_line.c_str());
+  std::printf("%s\n", cfg.mode == marca::controller::FirmwareMode::kMarca ? "mode marca"
+                                                                          : mode_line.c_str());
   std::printf("%s", marca::rt::format_text(controller.timing_report()).c_str());
   print_counters(hal, controller, recorder, port);
   if (chair_team != nullptr) std::printf("%s\n", chair_team->summary().c_str());

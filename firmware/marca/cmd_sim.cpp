@@ -8,6 +8,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "marca/simrun/chair.hpp"
 #include "marca/simrun/mission.hpp"
 
 namespace marca::cli {
@@ -30,47 +31,25 @@ struct SimArgs {
   bool no_plot{false};
 };
 
-// "X,Y,THETA" (THETA in radians). False with why.
-bool parse_pose(const std::string& text, sim::Pose2& out, std::string& why) {
-  double v[3] = {0.0, 0.0, 0.0};
-  const char* p = text.c_str();
-  for (int i = 0; i < 3; ++i) {
-    char* end = nullptr;
-    v[i] = std::strtod(p, &end);
-    if (end == p) {
-      why = "--start \"" + text + "\": expected X,Y,THETA (metres, metres, radians)";
-      return false;
-    }
-    p = end;
-    if (i < 2) {
-      if (*p != ',') {
-        why = "--start \"" + text + "\": expected X,Y,THETA (metres, metres, radians)";
-        return false;
-      }
-      ++p;
-    }
-  }
-  if (*p != '\0') {
-    why = "--start \"" + text + "\": trailing characters after THETA";
-    return false;
-  }
-  out = {v[0], v[1], v[2]};
-  return true;
-}
-
 }  // namespace
 
 void add_sim_command(CLI::App& app, Context& ctx) {
   auto args = std::make_shared<SimArgs>();
-  auto* sub = app.add_subcommand("sim", "Run a mission in the simulator (controller unchanged, devices emulated on a virtual CAN bus)");
-  sub->add_option("--scenario", args->scenario, "Scenario file (default: sim/scenarios/default.yaml)");
+  auto* sub = app.add_subcommand("sim",
+                                 "Run a mission in the simulator (controller unchanged, devices "
+                                 "emulated on a virtual CAN bus)");
+  sub->add_option("--scenario", args->scenario,
+                  "Scenario file (default: sim/scenarios/default.yaml)");
   sub->add_option("--map", args->map, "Map YAML (ROS map_server) instead of a scenario");
-  sub->add_option("--places", args->places, "Places YAML for --map (default: places.yaml next to the map)");
+  sub->add_option("--places", args->places,
+                  "Places YAML for --map (default: places.yaml next to the map)");
   sub->add_option("--start", args->start, "Start pose X,Y,THETA (m, m, rad)");
   sub->add_option("--goal", args->goal, "Goal place label, e.g. \"Ana's office\"");
   sub->add_option("--seed", args->seed, "Seed (default: the scenario's)");
-  sub->add_option("--duration", args->duration_s, "Simulated seconds at most (default: the scenario's)");
-  sub->add_flag("--realtime", args->realtime, "Firmware on the real clock with RT setup; simulator in its own thread");
+  sub->add_option("--duration", args->duration_s,
+                  "Simulated seconds at most (default: the scenario's)");
+  sub->add_flag("--realtime", args->realtime,
+                "Firmware on the real clock with RT setup; simulator in its own thread");
   sub->add_option("--out", args->out, "Output folder (default: out/sim-<scenario>)");
   sub->add_option("--pcap", args->pcap, "Record the virtual bus to a pcap file");
   sub->add_option("--candump", args->candump, "Record the virtual bus to a candump log");
@@ -84,7 +63,7 @@ void add_sim_command(CLI::App& app, Context& ctx) {
     if (!args->start.empty()) {
       sim::Pose2 p{};
       std::string why;
-      if (!parse_pose(args->start, p, why)) {
+      if (!simrun::parse_pose(args->start, p, why)) {
         std::fprintf(stderr, "marca sim: %s\n", why.c_str());
         ctx.exit_code = 2;
         return;
@@ -109,16 +88,19 @@ void add_sim_command(CLI::App& app, Context& ctx) {
     const simrun::MissionSummary& s = r.summary;
     if (o.realtime && !o.quiet) std::printf("%s\n", s.timing_text.c_str());
     if (!o.quiet) {
-      std::printf("%s: %s after %.1f s simulated (%.2f s wall, %.0fx real time), %.1f m, %llu collisions, "
-                  "min clearance %.2f m\n",
-                  s.scenario.c_str(), s.stop_reason.c_str(), s.sim_time_s, s.wall_time_s,
-                  s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0, s.distance_m,
-                  static_cast<unsigned long long>(s.collisions), s.min_clearance_m);
+      std::printf(
+          "%s: %s after %.1f s simulated (%.2f s wall, %.0fx real time), %.1f m, %llu collisions, "
+          "min clearance %.2f m\n",
+          s.scenario.c_str(), s.stop_reason.c_str(), s.sim_time_s, s.wall_time_s,
+          s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0, s.distance_m,
+          static_cast<unsigned long long>(s.collisions), s.min_clearance_m);
       for (const auto& f : s.faults) {
         std::printf("  fault %s at %.1f s: %s\n", f.kind.c_str(), f.at_s,
                     f.stopped ? f.reaction.c_str() : "no stop");
       }
-      std::printf("report: %s/summary.json (trajectory.csv, acl.log, trajectory.png, sequence.svg)\n", r.out_dir.c_str());
+      std::printf(
+          "report: %s/summary.json (trajectory.csv, acl.log, trajectory.png, sequence.svg)\n",
+          r.out_dir.c_str());
     }
     ctx.exit_code = 0;
   });

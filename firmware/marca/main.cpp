@@ -8,6 +8,12 @@ namespace marca::cli {
 void add_seqdiag_command(CLI::App& app, Context& ctx);  // cmd_seqdiag.cpp
 }  // namespace marca::cli
 
+#if defined(MARCA_HAVE_SIM)
+namespace marca::cli {
+void add_chair_command(CLI::App& app, Context& ctx);  // cmd_chair.cpp
+}  // namespace marca::cli
+#endif
+
 #if defined(MARCA_HAVE_EXPERIMENT)
 namespace marca::cli {
 void add_experiment_command(CLI::App& app, Context& ctx);  // cmd_experiment.cpp
@@ -30,6 +36,7 @@ int main(int argc, char** argv) {
   marca::cli::add_seqdiag_command(app, ctx);
 #if defined(MARCA_HAVE_SIM)
   marca::cli::add_sim_command(app, ctx);
+  marca::cli::add_chair_command(app, ctx);
 #endif
 #if defined(MARCA_HAVE_EXPERIMENT)
   marca::cli::add_experiment_command(app, ctx);

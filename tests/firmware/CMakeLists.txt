@@ -34,6 +34,12 @@ if(TARGET marca-fw AND NOT MARCA_FAST_TESTS_ONLY)
   set_tests_properties(MarcaFwUml PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "uml")
 endif()
 
+# The team as marca-fw hosts it.
+add_subdirectory(team)
+
+# SITL: marca-fw drives the virtual chair over vcan (inside user-mode Linux).
+add_subdirectory(sitl)
+
 # acl.log sequence diagrams (marca::seqdiag, marca seqdiag).
 add_subdirectory(seqdiag)
 

@@ -2,6 +2,8 @@
 // joystick driving with limits, the deadman hold, each latched stop and its
 // reset, supervision safe-stop, go-to-point missions, a 1 kHz run, and the
 // controller over NullHal.
+#include "marca/controller/controller.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <string>
 
 #include "fake_devices.hpp"
-#include "marca/controller/controller.hpp"
 #include "marca/hal/canhal/can_hal.hpp"
 #include "marca/hal/null/null_hal.hpp"
 
@@ -244,7 +245,8 @@ TEST(Controller, SupervisionExpiryForcesSafeStop) {
 class LaserOwningFilter final : public MotionPlanner {
  public:
   bool fault{false};
-  bool plan(const Pose2d&, const marca::hal::SensorSnapshot&, std::int64_t, Twist&) noexcept override {
+  bool plan(const Pose2d&, const marca::hal::SensorSnapshot&, std::int64_t,
+            Twist&) noexcept override {
     return false;
   }
   FilterVerdict filter(const Twist& wanted, const marca::hal::SensorSnapshot&, std::int64_t,
@@ -278,10 +280,17 @@ TEST(Controller, AFilterThatOwnsTheLaserChecksTakesThemFromTheSafetyMonitor) {
   c->run(1);
   EXPECT_TRUE(c->ctl.safety().stopped());
   EXPECT_NE(c->ctl.safety().latched() & kStopSentry, 0u);
-  EXPECT_TRUE(contains(c->ctl.safety().reason(), "Sentry: laser stale")) << c->ctl.safety().reason();
+  EXPECT_TRUE(contains(c->ctl.safety().reason(), "Sentry: laser stale"))
+      << c->ctl.safety().reason();
   EXPECT_TRUE(c->ctl.command().quick_stop);
   EXPECT_FALSE(c->ctl.command().enable);
   c->expect_quick_stop_next();
+  // The latch reached the event ring a thread off the loop logs.
+  SafetyEvent e{};
+  ASSERT_TRUE(c->ctl.poll_safety_event(e));
+  EXPECT_TRUE(e.latched);
+  EXPECT_STREQ(e.reason.data(), "Sentry: laser stale");
+  EXPECT_FALSE(c->ctl.poll_safety_event(e));  // one latch, one event
   // Removing the filter gives the checks back to the monitor.
   c->ctl.set_planner(nullptr);
   EXPECT_TRUE(c->ctl.safety().judges_laser());

@@ -5,7 +5,6 @@
 // marca-fw runs as a child process: bring-up, cycles, recording, shutdown on
 // --max-cycles and on SIGTERM, and a bus with nobody on it.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -18,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "../support/uml_guest.hpp"
 #include "fake_devices.hpp"
 #include "marca/hal/can/capture.hpp"
 #include "marca/hal/can/socketcan.hpp"
@@ -34,16 +34,9 @@ std::int64_t mono_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+using marca::test::slurp;
 std::string work_dir() {
-  const char* w = std::getenv("MARCA_UML_WORK");
-  return w != nullptr ? std::string(w) : ::testing::TempDir();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return marca::test::uml_work_dir();
 }
 
 class ChairBridge {
@@ -102,7 +95,8 @@ Child spawn(const std::string& args, const std::string& log) {
   c.log = log;
   c.pid = fork();
   if (c.pid == 0) {
-    const std::string cmd = std::string("exec ") + MARCA_FW_PATH + " " + args + " > " + log + " 2>&1";
+    const std::string cmd =
+        std::string("exec ") + MARCA_FW_PATH + " " + args + " > " + log + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -130,7 +124,9 @@ bool wait_for_text(const std::string& path, const std::string& text, int timeout
   return false;
 }
 
-bool has(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
+bool has(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
 
 TEST(MarcaFwUml, BringsTheChairUpRunsRecordsAndStopsAfterMaxCycles) {
   ChairBridge bridge;
@@ -138,8 +134,8 @@ TEST(MarcaFwUml, BringsTheChairUpRunsRecordsAndStopsAfterMaxCycles) {
   if (!bridge.open("vcan1", error)) GTEST_SKIP() << "no vcan1 (run me inside UML): " << error;
   bridge.start();
   const std::string w = work_dir();
-  const Child c = spawn("--iface vcan1 --max-cycles 300 --record-candump " + w + "/fw_bus.log --record-pcap " +
-                            w + "/fw_bus.pcap",
+  const Child c = spawn("--iface vcan1 --max-cycles 300 --record-candump " + w +
+                            "/fw_bus.log --record-pcap " + w + "/fw_bus.pcap",
                         w + "/fw_run.log");
   const int rc = wait_exit(c, 60);
   bridge.stop();

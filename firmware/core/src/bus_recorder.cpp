@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include "marca/controller/controller.hpp"
+
 namespace marca::controller {
 
 namespace {
@@ -16,7 +18,9 @@ std::int64_t realtime_ns() noexcept {
 }
 }  // namespace
 
-BusRecorder::~BusRecorder() { stop(); }
+BusRecorder::~BusRecorder() {
+  stop();
+}
 
 bool BusRecorder::open(const std::string& candump_path, const std::string& pcap_path,
                        const std::string& interface, std::string& error) {
@@ -52,7 +56,8 @@ void BusRecorder::push(const hal::CanFrame& f) noexcept {
 void BusRecorder::attach(std::ostream* candump, std::ostream* pcap, const std::string& interface) {
   interface_ = interface;
   if (candump != nullptr) candump_ = std::make_unique<hal::can::CandumpWriter>(*candump, interface);
-  if (pcap != nullptr) pcap_ = std::make_unique<hal::can::PcapWriter>(*pcap, hal::can::PcapResolution::kNano);
+  if (pcap != nullptr)
+    pcap_ = std::make_unique<hal::can::PcapWriter>(*pcap, hal::can::PcapResolution::kNano);
 }
 
 void BusRecorder::start(hal::canhal::CanHal* hal) {
@@ -80,7 +85,18 @@ std::size_t BusRecorder::drain() {
     while (hal_->poll_event(e)) {
       ++n;
       events_.fetch_add(1, std::memory_order_relaxed);
-      std::fprintf(stderr, "marca-fw: [%.3f s] %s\n", static_cast<double>(e.time_ns) * 1e-9, e.text.c_str());
+      std::fprintf(stderr, "marca-fw: [%.3f s] %s\n", static_cast<double>(e.time_ns) * 1e-9,
+                   e.text.c_str());
+    }
+  }
+  if (controller_ != nullptr) {
+    SafetyEvent e{};
+    while (controller_->poll_safety_event(e)) {
+      ++n;
+      events_.fetch_add(1, std::memory_order_relaxed);
+      std::fprintf(stderr, "marca-fw: [%.3f s] safety: %s: %s\n",
+                   static_cast<double>(e.time_ns) * 1e-9,
+                   e.latched ? "stop latched" : "reset accepted", e.reason.data());
     }
   }
   return n;

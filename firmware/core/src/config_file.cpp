@@ -16,13 +16,18 @@
 
 namespace marca::controller {
 
-const char* mode_name(FirmwareMode m) noexcept { return m == FirmwareMode::kMarca ? "marca" : "joystick"; }
+const char* mode_name(FirmwareMode m) noexcept {
+  return m == FirmwareMode::kMarca ? "marca" : "joystick";
+}
 
 const char* learning_mode_name(LearningMode m) noexcept {
   switch (m) {
-    case LearningMode::kRule: return "rule";
-    case LearningMode::kFrozen: return "frozen";
-    case LearningMode::kOnline: return "online";
+    case LearningMode::kRule:
+      return "rule";
+    case LearningMode::kFrozen:
+      return "frozen";
+    case LearningMode::kOnline:
+      return "online";
   }
   return "?";
 }
@@ -58,7 +63,8 @@ class Parser {
   }
 
   // A mapping whose keys are all in `known`.
-  bool map(const YAML::Node& n, const std::string& where, std::initializer_list<const char*> known) {
+  bool map(const YAML::Node& n, const std::string& where,
+           std::initializer_list<const char*> known) {
     if (!n.IsMap()) return fail(n, where + ": expected a mapping of keys");
     for (const auto& kv : n) {
       const std::string k = kv.first.Scalar();
@@ -93,7 +99,8 @@ class Parser {
       return fail(n, name + ": '" + s + "' is not an integer");
     }
     if (v < min || v > max) {
-      return fail(n, name + ": " + s + " out of range " + std::to_string(min) + ".." + std::to_string(max));
+      return fail(
+          n, name + ": " + s + " out of range " + std::to_string(min) + ".." + std::to_string(max));
     }
     out = static_cast<T>(v);
     return true;
@@ -160,10 +167,12 @@ constexpr const char* kNodeKeys[] = {"left_drive", "right_drive", "laser", "bms"
 bool parse_node(Parser& p, const YAML::Node& n, const std::string& where, NodeLayout& node,
                 bool* inverted) {
   if (inverted != nullptr) {
-    if (!p.map(n, where, {"id", "name", "present", "boot_timeout_ms", "heartbeat_timeout_ms", "inverted"})) {
+    if (!p.map(n, where,
+               {"id", "name", "present", "boot_timeout_ms", "heartbeat_timeout_ms", "inverted"})) {
       return false;
     }
-  } else if (!p.map(n, where, {"id", "name", "present", "boot_timeout_ms", "heartbeat_timeout_ms"})) {
+  } else if (!p.map(n, where,
+                    {"id", "name", "present", "boot_timeout_ms", "heartbeat_timeout_ms"})) {
     return false;
   }
   std::string name;
@@ -200,8 +209,9 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   }
   if (const YAML::Node w = root["world"]) {
     WorldConfig& wc = cfg.world;
-    if (!p.map(w, "world", {"map", "places", "start"}) || !p.text(w, "map", "world", wc.map_path) ||
-        !p.text(w, "places", "world", wc.places_path)) {
+    if (!p.map(w, "world", {"map", "places", "start", "resume_within_s"}) ||
+        !p.text(w, "map", "world", wc.map_path) || !p.text(w, "places", "world", wc.places_path) ||
+        !p.integer(w, "resume_within_s", "world", wc.resume_within_s, 0, 86'400)) {
       return false;
     }
     if (const YAML::Node st = w["start"]) {
@@ -209,7 +219,8 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
       if (st.IsScalar()) {
         wc.start_place = st.Scalar();
         wc.start_is_pose = false;
-        if (wc.start_place.empty()) return p.fail(st, "world.start: empty (a place label, or [x, y, theta])");
+        if (wc.start_place.empty())
+          return p.fail(st, "world.start: empty (a place label, or [x, y, theta])");
       } else if (st.IsSequence() && st.size() == 3) {
         double v[3] = {0.0, 0.0, 0.0};
         for (std::size_t i = 0; i < 3; ++i) {
@@ -242,8 +253,8 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   if (const YAML::Node n = root["learning"]) {
     LearningConfig& l = cfg.learning;
     std::string mode;
-    if (!p.map(n, "learning", {"mode", "state_dir", "save_every_min"}) || !p.text(n, "mode", "learning", mode) ||
-        !p.text(n, "state_dir", "learning", l.state_dir) ||
+    if (!p.map(n, "learning", {"mode", "state_dir", "save_every_min"}) ||
+        !p.text(n, "mode", "learning", mode) || !p.text(n, "state_dir", "learning", l.state_dir) ||
         !p.integer(n, "save_every_min", "learning", l.save_every_min, 1, 24 * 60)) {
       return false;
     }
@@ -258,7 +269,8 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
         return p.fail(n["mode"], "learning.mode: '" + mode + "' (use rule, frozen or online)");
       }
     }
-    if (n["state_dir"] && l.state_dir.empty()) return p.fail(n["state_dir"], "learning.state_dir: empty");
+    if (n["state_dir"] && l.state_dir.empty())
+      return p.fail(n["state_dir"], "learning.state_dir: empty");
   }
   if (const YAML::Node n = root["chair"]) {
     ChairOutline& c = cfg.chair;
@@ -269,18 +281,22 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
       return false;
     }
   }
-  if (cfg.mode == FirmwareMode::kMarca && (cfg.world.map_path.empty() || cfg.world.places_path.empty() ||
-                                           (!cfg.world.start_is_pose && cfg.world.start_place.empty()))) {
+  if (cfg.mode == FirmwareMode::kMarca &&
+      (cfg.world.map_path.empty() || cfg.world.places_path.empty() ||
+       (!cfg.world.start_is_pose && cfg.world.start_place.empty()))) {
     const YAML::Node at = root["world"] ? root["world"] : root["mode"];
-    return p.fail(at, "mode marca needs world.map, world.places and world.start (a place label or [x, y, theta])");
+    return p.fail(at,
+                  "mode marca needs world.map, world.places and world.start (a place label or [x, "
+                  "y, theta])");
   }
   return true;
 }
 
 bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   if (!root || root.IsNull()) return true;  // empty file: all defaults
-  if (!p.map(root, "top level", {"mode", "world", "planner", "learning", "chair", "bus", "nodes", "drives", "laser",
-                                 "bms", "joystick", "controller", "safety"})) {
+  if (!p.map(root, "top level",
+             {"mode", "world", "planner", "learning", "chair", "bus", "nodes", "drives", "laser",
+              "bms", "joystick", "controller", "safety"})) {
     return false;
   }
   if (!parse_marca(p, root, cfg)) return false;
@@ -288,13 +304,15 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   ControllerConfig& c = cfg.controller;
 
   if (const YAML::Node b = root["bus"]) {
-    if (!p.map(b, "bus", {"controller_id", "sync_period_us", "heartbeat_period_ms", "rx_budget_frames",
-                          "configure_timeout_ms", "deactivate_timeout_ms", "poll_period_us",
-                          "bad_frame_limit"}) ||
+    if (!p.map(b, "bus",
+               {"controller_id", "sync_period_us", "heartbeat_period_ms", "rx_budget_frames",
+                "configure_timeout_ms", "deactivate_timeout_ms", "poll_period_us",
+                "bad_frame_limit"}) ||
         !p.integer(b, "controller_id", "bus", l.controller_id, 1, 127) ||
         !p.integer(b, "sync_period_us", "bus", l.sync_period_us, 0, 1'000'000) ||
         !p.integer(b, "heartbeat_period_ms", "bus", l.heartbeat_period_ms, 1, 10'000) ||
-        !p.integer(b, "rx_budget_frames", "bus", l.rx_budget_frames, 1, hal::canhal::kMaxRxBudget) ||
+        !p.integer(b, "rx_budget_frames", "bus", l.rx_budget_frames, 1,
+                   hal::canhal::kMaxRxBudget) ||
         !p.integer(b, "configure_timeout_ms", "bus", l.configure_timeout_ms, 1, 600'000) ||
         !p.integer(b, "deactivate_timeout_ms", "bus", l.deactivate_timeout_ms, 1, 60'000) ||
         !p.integer(b, "poll_period_us", "bus", l.poll_period_us, 1, 100'000) ||
@@ -314,18 +332,22 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   if (const YAML::Node d = root["drives"]) {
     hal::canopen::DriveSettings& s = l.drive;
     std::string mode;
-    if (!p.map(d, "drives", {"mode", "quick_stop_option", "producer_heartbeat_ms", "controller_timeout_ms",
-                             "velocity_units_per_rad_s", "position_units_per_rad", "max_velocity_rad_s",
-                             "plausible_velocity_rad_s", "step_timeout_ms", "tpdo_timeout_ms",
-                             "sdo_timeout_ms"}) ||
+    if (!p.map(
+            d, "drives",
+            {"mode", "quick_stop_option", "producer_heartbeat_ms", "controller_timeout_ms",
+             "velocity_units_per_rad_s", "position_units_per_rad", "max_velocity_rad_s",
+             "plausible_velocity_rad_s", "step_timeout_ms", "tpdo_timeout_ms", "sdo_timeout_ms"}) ||
         !p.text(d, "mode", "drives", mode) ||
         !p.integer(d, "quick_stop_option", "drives", s.quick_stop_option, 0, 8) ||
         !p.integer(d, "producer_heartbeat_ms", "drives", s.producer_heartbeat_ms, 1, 10'000) ||
         !p.integer(d, "controller_timeout_ms", "drives", s.controller_timeout_ms, 1, 10'000) ||
-        !p.real(d, "velocity_units_per_rad_s", "drives", s.scaling.velocity_units_per_rad_s, 1e-6, 1e9) ||
-        !p.real(d, "position_units_per_rad", "drives", s.scaling.position_units_per_rad, 1e-6, 1e9) ||
+        !p.real(d, "velocity_units_per_rad_s", "drives", s.scaling.velocity_units_per_rad_s, 1e-6,
+                1e9) ||
+        !p.real(d, "position_units_per_rad", "drives", s.scaling.position_units_per_rad, 1e-6,
+                1e9) ||
         !p.real(d, "max_velocity_rad_s", "drives", s.max_velocity_rad_s, 0.01, 1000.0) ||
-        !p.real(d, "plausible_velocity_rad_s", "drives", s.plausible_velocity_rad_s, 0.01, 2000.0) ||
+        !p.real(d, "plausible_velocity_rad_s", "drives", s.plausible_velocity_rad_s, 0.01,
+                2000.0) ||
         !p.integer(d, "step_timeout_ms", "drives", s.step_timeout_ms, 1, 60'000) ||
         !p.integer(d, "tpdo_timeout_ms", "drives", s.tpdo_timeout_ms, 1, 60'000) ||
         !p.integer(d, "sdo_timeout_ms", "drives", s.sdo_timeout_ms, 1, 60'000)) {
@@ -337,7 +359,8 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
       } else if (mode == "cyclic_sync_velocity") {
         s.mode = 9;
       } else {
-        return p.fail(d["mode"], "drives.mode: '" + mode + "' (use profile_velocity or cyclic_sync_velocity)");
+        return p.fail(d["mode"],
+                      "drives.mode: '" + mode + "' (use profile_velocity or cyclic_sync_velocity)");
       }
     }
   }
@@ -347,7 +370,8 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
     std::uint16_t rate = l.laser.rate_hz;
     if (!p.map(n, "laser", {"profile", "beams", "rate_hz", "timeout_ms"}) ||
         !p.text(n, "profile", "laser", profile) ||
-        !p.integer(n, "beams", "laser", beams, 2, static_cast<long long>(hal::LaserScan::kMaxBeams)) ||
+        !p.integer(n, "beams", "laser", beams, 2,
+                   static_cast<long long>(hal::LaserScan::kMaxBeams)) ||
         !p.integer(n, "rate_hz", "laser", rate, 1, 100) ||
         !p.integer(n, "timeout_ms", "laser", l.laser_timeout_ms, 1, 60'000)) {
       return false;
@@ -368,7 +392,8 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
     l.laser = hal::devices::LaserConfig::with_beams(prof, beams, rate);
   }
   if (const YAML::Node n = root["bms"]) {
-    if (!p.map(n, "bms", {"timeout_ms"}) || !p.integer(n, "timeout_ms", "bms", l.bms_timeout_ms, 1, 60'000)) {
+    if (!p.map(n, "bms", {"timeout_ms"}) ||
+        !p.integer(n, "timeout_ms", "bms", l.bms_timeout_ms, 1, 60'000)) {
       return false;
     }
   }
@@ -381,9 +406,10 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   }
   if (const YAML::Node n = root["controller"]) {
     DriveLimits& m = c.limits;
-    if (!p.map(n, "controller", {"period_us", "wheel_radius_m", "track_m", "max_forward_mps", "max_reverse_mps",
-                                 "max_yaw_rate_rad_s", "max_accel_mps2", "max_decel_mps2",
-                                 "max_yaw_accel_rad_s2", "max_wheel_rad_s", "failed_tolerance_cycles"}) ||
+    if (!p.map(n, "controller",
+               {"period_us", "wheel_radius_m", "track_m", "max_forward_mps", "max_reverse_mps",
+                "max_yaw_rate_rad_s", "max_accel_mps2", "max_decel_mps2", "max_yaw_accel_rad_s2",
+                "max_wheel_rad_s", "failed_tolerance_cycles", "budget_scale"}) ||
         !p.integer(n, "period_us", "controller", c.period_us, 100, 100'000) ||
         !p.real(n, "wheel_radius_m", "controller", c.geometry.wheel_radius_m, 0.02, 0.99) ||
         !p.real(n, "track_m", "controller", c.geometry.track_m, 0.11, 1.99) ||
@@ -394,14 +420,17 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
         !p.real(n, "max_decel_mps2", "controller", m.max_decel_mps2, 0.01, 10.0) ||
         !p.real(n, "max_yaw_accel_rad_s2", "controller", m.max_yaw_accel_rad_s2, 0.01, 20.0) ||
         !p.real(n, "max_wheel_rad_s", "controller", m.max_wheel_rad_s, 0.01, 1000.0) ||
-        !p.integer(n, "failed_tolerance_cycles", "controller", c.failed_tolerance_cycles, 1, 1000)) {
+        !p.integer(n, "failed_tolerance_cycles", "controller", c.failed_tolerance_cycles, 1,
+                   1000) ||
+        !p.integer(n, "budget_scale", "controller", c.budget_scale, 1, 100)) {
       return false;
     }
   }
   if (const YAML::Node n = root["safety"]) {
     SafetyConfig& s = c.safety;
-    if (!p.map(n, "safety", {"laser_stale_ms", "joystick_stale_ms", "bms_critical_mask", "require_laser",
-                             "require_joystick", "require_deadman"}) ||
+    if (!p.map(n, "safety",
+               {"laser_stale_ms", "joystick_stale_ms", "bms_critical_mask", "require_laser",
+                "require_joystick", "require_deadman"}) ||
         !p.integer(n, "laser_stale_ms", "safety", s.laser_stale_ms, 1, 60'000) ||
         !p.integer(n, "joystick_stale_ms", "safety", s.joystick_stale_ms, 1, 60'000) ||
         !p.integer(n, "bms_critical_mask", "safety", s.bms_critical_mask, 0, 63) ||
@@ -417,7 +446,8 @@ bool parse_root(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
 }  // namespace
 
 std::string check_consistency(const FirmwareConfig& cfg) {
-  if (const char* bad = cfg.controller.validate(); bad != nullptr) return std::string("controller: ") + bad;
+  if (const char* bad = cfg.controller.validate(); bad != nullptr)
+    return std::string("controller: ") + bad;
   hal::canopen::Reason why;
   if (!cfg.layout.validate(why)) return std::string("bus layout: ") + why.c_str();
   if (cfg.controller.limits.max_wheel_rad_s > cfg.layout.drive.max_velocity_rad_s) {
@@ -435,7 +465,8 @@ std::string check_consistency(const FirmwareConfig& cfg) {
   return {};
 }
 
-bool parse_config(std::string_view text, std::string_view source, FirmwareConfig& out, std::string& error) {
+bool parse_config(std::string_view text, std::string_view source, FirmwareConfig& out,
+                  std::string& error) {
   Parser p(source);
   FirmwareConfig cfg = out;
   YAML::Node root;
@@ -443,7 +474,8 @@ bool parse_config(std::string_view text, std::string_view source, FirmwareConfig
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
-    os << source << ':' << e.mark.line + 1 << ':' << e.mark.column + 1 << ": YAML syntax: " << e.msg;
+    os << source << ':' << e.mark.line + 1 << ':' << e.mark.column + 1
+       << ": YAML syntax: " << e.msg;
     error = os.str();
     return false;
   }
@@ -481,7 +513,8 @@ bool load_config_file(const std::string& path, FirmwareConfig& out, std::string&
   // Relative world files are relative to this file, wherever marca-fw runs.
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   for (std::string* f : {&cfg.world.map_path, &cfg.world.places_path}) {
-    if (!f->empty() && std::filesystem::path(*f).is_relative()) *f = (dir / *f).lexically_normal().string();
+    if (!f->empty() && std::filesystem::path(*f).is_relative())
+      *f = (dir / *f).lexically_normal().string();
   }
   out = cfg;
   return true;

@@ -8,23 +8,30 @@
 namespace marca::controller {
 
 namespace {
-constexpr std::size_t idx(hal::Device d) { return static_cast<std::size_t>(d); }
-bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+constexpr std::size_t idx(hal::Device d) {
+  return static_cast<std::size_t>(d);
+}
+bool positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
 }  // namespace
 
 bool DriveLimits::valid() const noexcept {
   return positive(max_forward_mps) && positive(max_reverse_mps) && positive(max_yaw_rate_rad_s) &&
          positive(max_accel_mps2) && positive(max_decel_mps2) && positive(max_yaw_accel_rad_s2) &&
-         positive(max_wheel_rad_s) && std::isfinite(joystick_deadzone) && joystick_deadzone >= 0.0 &&
-         joystick_deadzone < 0.5;
+         positive(max_wheel_rad_s) && std::isfinite(joystick_deadzone) &&
+         joystick_deadzone >= 0.0 && joystick_deadzone < 0.5;
 }
 
 const char* ControllerConfig::validate() const noexcept {
   if (period_us < 100 || period_us > 100'000) return "period_us must be 100..100000";
   if (!geometry.valid()) return "geometry: wheel_radius_m must be 0.01..1 and track_m 0.1..2";
-  if (!limits.valid()) return "limits: speeds, accelerations and max_wheel_rad_s must be > 0, deadzone 0..0.5";
-  if (safety.laser_stale_ms == 0 || safety.joystick_stale_ms == 0) return "safety: stale limits must be > 0";
+  if (!limits.valid())
+    return "limits: speeds, accelerations and max_wheel_rad_s must be > 0, deadzone 0..0.5";
+  if (safety.laser_stale_ms == 0 || safety.joystick_stale_ms == 0)
+    return "safety: stale limits must be > 0";
   if (failed_tolerance_cycles == 0) return "failed_tolerance_cycles must be > 0";
+  if (budget_scale == 0 || budget_scale > 100) return "budget_scale must be 1..100";
   return nullptr;
 }
 
@@ -58,7 +65,7 @@ Controller::Controller(hal::Hal& hal, rt::Clock& clock, const ControllerConfig& 
       // A wheel cannot turn more than a few times its top speed in one period:
       // anything beyond is a reset encoder, not motion.
       odometry_(cfg.geometry, std::max(0.5, 4.0 * cfg.limits.max_wheel_rad_s *
-                                                 static_cast<double>(cfg.period_us) * 1e-6)),
+                                                static_cast<double>(cfg.period_us) * 1e-6)),
       safety_(cfg.safety),
       v_(cfg.limits.max_accel_mps2, cfg.limits.max_decel_mps2),
       omega_(cfg.limits.max_yaw_accel_rad_s2, cfg.limits.max_yaw_accel_rad_s2),
@@ -69,11 +76,12 @@ Controller::Controller(hal::Hal& hal, rt::Clock& clock, const ControllerConfig& 
 }
 
 rt::TaskTable<Controller::kTaskCount> Controller::make_table() noexcept {
+  const std::uint32_t k = cfg_.budget_scale == 0 ? 1 : cfg_.budget_scale;
   return {{
-      rt::make_task<&Controller::step_odometry>("odometry", 1, 100, *this),
-      rt::make_task<&Controller::step_agents>("agents", 1, 400, *this),
-      rt::make_task<&Controller::step_safety>("safety", 1, 100, *this),
-      rt::make_task<&Controller::step_drive>("drive", 1, 100, *this),
+      rt::make_task<&Controller::step_odometry>("odometry", 1, 100 * k, *this),
+      rt::make_task<&Controller::step_agents>("agents", 1, 400 * k, *this),
+      rt::make_task<&Controller::step_safety>("safety", 1, 100 * k, *this),
+      rt::make_task<&Controller::step_drive>("drive", 1, 100 * k, *this),
   }};
 }
 
@@ -106,12 +114,17 @@ hal::LifecycleResult Controller::start() {
   omega_.reset();
   odometry_.reset();
   safety_.start(clock_.now_ns());
+  stops_seen_ = safety_.counters().stops;
+  resets_seen_ = safety_.counters().resets;
   if (!exec_.start()) return fail("executive", "start refused");
-  std::snprintf(reason_.data(), reason_.size(), "running at %lld us", static_cast<long long>(cfg_.period_us));
+  std::snprintf(reason_.data(), reason_.size(), "running at %lld us",
+                static_cast<long long>(cfg_.period_us));
   return {true, reason()};
 }
 
-bool Controller::run_cycle() noexcept { return exec_.run_one_cycle(); }
+bool Controller::run_cycle() noexcept {
+  return exec_.run_one_cycle();
+}
 
 std::uint64_t Controller::run(const std::atomic<bool>& stop, std::uint64_t max_cycles) noexcept {
   return exec_.run_until(stop, max_cycles);
@@ -156,7 +169,22 @@ void Controller::step_safety(rt::TaskContext& tc) noexcept {
   in.supervision_expired = exec_.safe_stop_requested();
   in.now_ns = tc.now_ns();
   safety_.step(in);
+  note_safety_events(tc.now_ns());
   tc.alive();
+}
+
+void Controller::note_safety_events(std::int64_t now_ns) noexcept {
+  const SafetyCounters& k = safety_.counters();
+  if (k.stops == stops_seen_ && k.resets == resets_seen_) return;
+  SafetyEvent e{};
+  e.time_ns = now_ns;
+  e.latched = k.stops != stops_seen_;
+  const std::string_view r = safety_.reason();
+  const std::size_t n = std::min(r.size(), e.reason.size() - 1);
+  for (std::size_t i = 0; i < n; ++i) e.reason[i] = r[i];
+  stops_seen_ = k.stops;
+  resets_seen_ = k.resets;
+  if (!safety_events_.try_push(e)) safety_events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void Controller::step_drive(rt::TaskContext& tc) noexcept {
@@ -176,8 +204,9 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
     Twist target{};
     const hal::JoystickState& js = io_.snapshot.joystick;
     const bool js_alive = io_.snapshot.alive[idx(hal::Device::kJoystick)];
-    const bool deflected = js_alive && (std::fabs(static_cast<double>(js.x)) > lim.joystick_deadzone ||
-                                        std::fabs(static_cast<double>(js.y)) > lim.joystick_deadzone);
+    const bool deflected =
+        js_alive && (std::fabs(static_cast<double>(js.x)) > lim.joystick_deadzone ||
+                     std::fabs(static_cast<double>(js.y)) > lim.joystick_deadzone);
     if (deflected) {
       // The person wins over the planner.
       const double y = std::clamp(static_cast<double>(js.y), -1.0, 1.0);
@@ -190,7 +219,8 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
       ++drive_counters_.planner_cycles;
     }
     target.v_mps = std::clamp(target.v_mps, -lim.max_reverse_mps, lim.max_forward_mps);
-    target.omega_rad_s = std::clamp(target.omega_rad_s, -lim.max_yaw_rate_rad_s, lim.max_yaw_rate_rad_s);
+    target.omega_rad_s =
+        std::clamp(target.omega_rad_s, -lim.max_yaw_rate_rad_s, lim.max_yaw_rate_rad_s);
     if (safety_.hold() || !io_.snapshot.drives_trusted) {
       target = Twist{};
       if (safety_.hold()) ++drive_counters_.held_cycles;
@@ -213,6 +243,7 @@ void Controller::step_drive(rt::TaskContext& tc) noexcept {
       if (f.quick_stop) {
         // A fault the filter owns: latched like the monitor's own, in this cycle.
         safety_.latch_now(kStopSentry, f.reason);
+        note_safety_events(tc.now_ns());
         cmd.enable = false;
         cmd.quick_stop = true;
         reflex = true;

@@ -1,10 +1,8 @@
-// The mission runner: loading and checking the inputs, the simulator side
-// (physics, laser, devices, person, bus) stepped 1 ms at a time, the
-// controller hosted in lockstep or in real time, fault bookkeeping and the
-// outputs.
+// The mission runner: the controller hosted in lockstep or in real time
+// against the simulator side (sim_side.hpp: inputs, physics, laser, devices,
+// person, bus, fault bookkeeping, shared with `marca chair`), the agents'
+// figures and the outputs.
 #include "marca/simrun/mission.hpp"
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -13,30 +11,24 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <sstream>
 #include <thread>
 
 #include "marca/acl/bus.hpp"
 #include "marca/acl/codec.hpp"
+#include "marca/agents/cas/selector.hpp"
 #include "marca/controller/controller.hpp"
-#include "marca/hal/can/capture.hpp"
-#include "marca/hal/can/virtual_bus.hpp"
 #include "marca/hal/canhal/can_hal.hpp"
 #include "marca/rt/clock.hpp"
 #include "marca/rt/report.hpp"
 #include "marca/rt/rt_setup.hpp"
-#include "marca/sim/devices/device_set.hpp"
-#include "marca/sim/human/person.hpp"
-#include "marca/sim/laser.hpp"
-#include "marca/sim/world.hpp"
+#include "marca/seqdiag/seqdiag.hpp"
 #include "marca/simrun/bridge_port.hpp"
 #include "marca/simrun/decision_trace.hpp"
-#include "marca/simrun/grid_path.hpp"
 #include "marca/simrun/outputs.hpp"
-#include "marca/agents/cas/selector.hpp"
-#include "marca/seqdiag/seqdiag.hpp"
+#include "marca/simrun/sim_side.hpp"
+#include "marca/team/chair_team.hpp"
 #include "marca/team/team.hpp"
 #include "marca/team/world_files.hpp"
 
@@ -44,92 +36,15 @@ namespace marca::simrun {
 
 namespace fs = std::filesystem;
 using sim::FaultKind;
-using sim::FaultTarget;
-using PowerState = hal::canopen::cia402::PowerState;
 
 namespace {
-
-constexpr std::int64_t kMsNs = 1'000'000;
-constexpr std::int64_t kPersonWatchNs = 10 * kMsNs;  // how often the occupant looks at the walkers
-constexpr double kStandstillMps = 0.02;
-
-std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
-double to_s(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
-
-const char* target_name(FaultTarget t) {
-  switch (t) {
-    case FaultTarget::kNone: return "";
-    case FaultTarget::kLeftDrive: return "left";
-    case FaultTarget::kRightDrive: return "right";
-    case FaultTarget::kBothDrives: return "both";
-    case FaultTarget::kLaser: return "laser";
-    case FaultTarget::kBms: return "bms";
-    case FaultTarget::kBus: return "bus";
-    case FaultTarget::kController: return "controller";
-  }
-  return "?";
-}
-
-// The chair's ODE wheel as the drive emulator's plant. Power stage off holds
-// the wheel at zero (a power chair's electromagnetic parking brake engages
-// when the drive is disabled) rather than letting it coast.
-class OdeWheel final : public sim::devices::WheelPlant {
- public:
-  OdeWheel(sim::World& w, std::size_t i) : world_(w), i_(i) {}
-  void set_velocity_rad_s(double rad_s) override { world_.set_wheel_velocity(i_, rad_s); }
-  void set_power_stage(bool on) override {
-    if (!on) world_.set_wheel_velocity(i_, 0.0);
-  }
-  [[nodiscard]] double wheel_angle_rad() const override { return world_.wheel_state(i_).position_rad; }
-  [[nodiscard]] double wheel_velocity_rad_s() const override { return world_.wheel_state(i_).velocity_rad_s; }
-
- private:
-  sim::World& world_;
-  std::size_t i_;
-};
-
-// Writes every recorded frame to the capture files, stamped with bus time.
-class CaptureSink final : public FrameRecorder {
- public:
-  bool open(const std::string& pcap, const std::string& candump, std::string& error) {
-    if (!pcap.empty()) {
-      pcap_file_ = std::make_unique<std::ofstream>(pcap, std::ios::binary);
-      if (!*pcap_file_) {
-        error = "cannot write " + pcap;
-        return false;
-      }
-      pcap_ = std::make_unique<hal::can::PcapWriter>(*pcap_file_);
-    }
-    if (!candump.empty()) {
-      candump_file_ = std::make_unique<std::ofstream>(candump);
-      if (!*candump_file_) {
-        error = "cannot write " + candump;
-        return false;
-      }
-      candump_ = std::make_unique<hal::can::CandumpWriter>(*candump_file_, "vcan0");
-    }
-    return true;
-  }
-  [[nodiscard]] bool active() const { return pcap_ || candump_; }
-  void record(const hal::CanFrame& f, std::int64_t now_ns) override {
-    hal::CanFrame g = f;
-    g.timestamp_ns = now_ns;
-    if (pcap_) (void)pcap_->write(g);
-    if (candump_) (void)candump_->write(g);
-  }
-
- private:
-  std::unique_ptr<std::ofstream> pcap_file_;
-  std::unique_ptr<std::ofstream> candump_file_;
-  std::unique_ptr<hal::can::PcapWriter> pcap_;
-  std::unique_ptr<hal::can::CandumpWriter> candump_;
-};
 
 // Lockstep: the controller talks to its bus node directly; this port records
 // what passes (single thread, so writing the capture here is fine).
 class TapPort final : public hal::CanPort {
  public:
-  TapPort(hal::CanPort& inner, rt::Clock& clock, FrameRecorder* rec) : inner_(inner), clock_(clock), rec_(rec) {}
+  TapPort(hal::CanPort& inner, rt::Clock& clock, FrameRecorder* rec)
+      : inner_(inner), clock_(clock), rec_(rec) {}
   [[nodiscard]] hal::SendResult send(const hal::CanFrame& f) noexcept override {
     const hal::SendResult r = inner_.send(f);
     if (r == hal::SendResult::kOk && rec_ != nullptr) rec_->record(f, clock_.now_ns());
@@ -137,12 +52,17 @@ class TapPort final : public hal::CanPort {
   }
   [[nodiscard]] hal::RecvResult receive(hal::CanFrame& out) noexcept override {
     const hal::RecvResult r = inner_.receive(out);
-    if (r == hal::RecvResult::kFrame && rec_ != nullptr && !out.is_error()) rec_->record(out, clock_.now_ns());
+    if (r == hal::RecvResult::kFrame && rec_ != nullptr && !out.is_error())
+      rec_->record(out, clock_.now_ns());
     return r;
   }
   [[nodiscard]] hal::BusState bus_state() const noexcept override { return inner_.bus_state(); }
-  [[nodiscard]] const hal::CanCounters& counters() const noexcept override { return inner_.counters(); }
-  [[nodiscard]] bool set_filters(const hal::CanFilterSet& f) noexcept override { return inner_.set_filters(f); }
+  [[nodiscard]] const hal::CanCounters& counters() const noexcept override {
+    return inner_.counters();
+  }
+  [[nodiscard]] bool set_filters(const hal::CanFilterSet& f) noexcept override {
+    return inner_.set_filters(f);
+  }
   [[nodiscard]] bool fd_enabled() const noexcept override { return inner_.fd_enabled(); }
 
  private:
@@ -155,227 +75,6 @@ class TapPort final : public hal::CanPort {
 // so the :X-timestamp of every message, and so acl.log, is the same each run.
 constexpr std::int64_t kSimEpochMs = 1'797'120'000'000;
 
-// ---------------------------------------------------------------------------
-// Inputs
-
-struct Inputs {
-  sim::Scenario scenario;
-  sim::Map map;
-  sim::Places places;
-};
-
-bool point_free(const sim::OccupancyGrid& g, sim::Point2 p) {
-  int ix = 0, iy = 0;
-  return g.world_to_cell(p, ix, iy) && !g.blocking(ix, iy);
-}
-
-std::string fmt_pose(sim::Pose2 p) {
-  char b[96];
-  std::snprintf(b, sizeof b, "(%.2f, %.2f, %.2f)", p.x_m, p.y_m, p.theta_rad);
-  return b;
-}
-
-bool load_inputs(const MissionOptions& o, Inputs& in, std::string& error) {
-  std::string scenario_path = o.scenario_path;
-  if (scenario_path.empty() && o.map_path.empty()) {
-    const std::string dir = find_sim_dir();
-    if (dir.empty()) {
-      error = "cannot find the repository's sim/ folder (for sim/scenarios/default.yaml); pass --scenario";
-      return false;
-    }
-    scenario_path = dir + "/scenarios/default.yaml";
-  }
-  if (!scenario_path.empty()) {
-    if (!o.map_path.empty() || !o.places_path.empty()) {
-      error = "--scenario and --map/--places are exclusive (the scenario names its map)";
-      return false;
-    }
-    auto r = sim::load_scenario_world(scenario_path);
-    if (!r) {
-      error = r.error().message();
-      return false;
-    }
-    in.scenario = std::move(r->scenario);
-    in.map = std::move(r->map);
-    in.places = std::move(r->places);
-  } else {
-    auto m = sim::load_map(o.map_path);
-    if (!m) {
-      error = m.error().message();
-      return false;
-    }
-    in.map = std::move(*m);
-    std::string places = o.places_path;
-    if (places.empty()) {
-      places = (fs::path(o.map_path).parent_path() / "places.yaml").string();
-      if (!fs::exists(places)) {
-        error = "--places is needed (no places.yaml next to " + o.map_path + ")";
-        return false;
-      }
-    }
-    auto p = sim::load_places(places);
-    if (!p) {
-      error = p.error().message();
-      return false;
-    }
-    in.places = std::move(*p);
-    if (auto e = sim::check_places_against_map(in.places, in.map.grid)) {
-      error = e->message();
-      return false;
-    }
-    in.scenario.file = o.map_path;
-    in.scenario.name = fs::path(o.map_path).stem().string();
-    in.scenario.map_path = o.map_path;
-    in.scenario.places_path = places;
-    if (!o.start) {
-      error = "--start X,Y,THETA is needed with --map";
-      return false;
-    }
-    in.scenario.duration_s = 240.0;
-  }
-  sim::Scenario& sc = in.scenario;
-  if (o.start) sc.start = *o.start;
-  if (!o.goal.empty()) {
-    sc.goal = o.goal;
-    sc.commands.clear();
-  }
-  if (o.seed) sc.seed = *o.seed;
-  if (o.duration_s) {
-    if (!(*o.duration_s > 0.0) || *o.duration_s > 86400.0) {
-      error = "--duration must be in (0, 86400] s";
-      return false;
-    }
-    sc.duration_s = *o.duration_s;
-  }
-  if (o.tweak) {
-    // The caller's variant of the world (the experiment's start, goal, people,
-    // battery); everything below checks it again.
-    sim::ScenarioWorld w{std::move(in.scenario), std::move(in.map), std::move(in.places)};
-    o.tweak(w);
-    in.scenario = std::move(w.scenario);
-    in.map = std::move(w.map);
-    in.places = std::move(w.places);
-  }
-  if (!sc.goal.empty() && in.places.find_place(sc.goal) == nullptr) {
-    error = "unknown place label \"" + sc.goal + "\" (not in " + in.places.file + ")";
-    return false;
-  }
-  for (const sim::UserCommand& c : sc.commands) {
-    if (c.kind == sim::CommandKind::kGoTo && in.places.find_place(c.target) == nullptr) {
-      error = sc.file + ":" + std::to_string(c.line) + ": unknown place label \"" + c.target + "\"";
-      return false;
-    }
-  }
-  if (!point_free(in.map.grid, {sc.start.x_m, sc.start.y_m})) {
-    error = "start pose " + fmt_pose(sc.start) + " is inside a wall or off the map " + in.map.info.image_path;
-    return false;
-  }
-  // Without a spoken command the mission starts at once toward the goal.
-  const bool has_goto = std::any_of(sc.commands.begin(), sc.commands.end(),
-                                    [](const sim::UserCommand& c) { return c.kind == sim::CommandKind::kGoTo; });
-  if (!has_goto && !sc.goal.empty()) {
-    sim::UserCommand c;
-    c.at_s = 0.5;
-    c.text = "go to " + sc.goal;
-    c.kind = sim::CommandKind::kGoTo;
-    c.target = sc.goal;
-    sc.commands.push_back(c);
-  }
-  if (sc.goal.empty()) {
-    for (const sim::UserCommand& c : sc.commands) {
-      if (c.kind == sim::CommandKind::kGoTo) sc.goal = c.target;
-    }
-  }
-  return true;
-}
-
-// ---------------------------------------------------------------------------
-// The simulator side: everything but the controller, stepped 1 ms at a time.
-
-struct SimSide {
-  SimSide(const Inputs& in, std::uint64_t seed)
-      : world(in.map, &in.places),
-        laser(laser_params(seed)),
-        bus(seed * 2654435761u + 1u),
-        controller_node(bus.attach()),
-        left(world, 0),
-        right(world, 1),
-        devices(bus, left, right, device_config(in.scenario, seed)),
-        person(person_config(in, seed), devices.user_input()) {
-    world.apply_scenario(in.scenario);
-    devices.set_controller_node(controller_node);
-    person.set_places(&in.places);
-    person.set_door_opener([this, &in](std::uint16_t door) {
-      return door < in.places.doors.size() && world.open_door(in.places.doors[door].name);
-    });
-  }
-
-  static sim::LaserParams laser_params(std::uint64_t seed) {
-    sim::LaserParams p;
-    p.seed = seed;
-    return p;
-  }
-  static sim::devices::DeviceSetConfig device_config(const sim::Scenario& sc, std::uint64_t seed) {
-    sim::devices::DeviceSetConfig c = sim::devices::DeviceSetConfig::wheelchair();
-    c.bms.battery.initial_soc_pct = sc.battery_soc_pct;
-    c.laser.seed = seed ^ 0x9E3779B97F4A7C15ull;
-    return c;
-  }
-  static sim::human::PersonConfig person_config(const Inputs& in, std::uint64_t seed) {
-    sim::human::PersonConfig c;
-    c.seed = seed;
-    c.fatigue.initial = in.scenario.occupant_fatigue;
-    c.alert_button = hal::kButtonHorn;  // a warning to a walker, not the mission's end
-    auto cmds = sim::human::commands_from_scenario(in.scenario, in.places);
-    if (cmds.error.empty()) c.commands = std::move(cmds.commands);
-    return c;
-  }
-
-  // One millisecond: devices read what the bus delivered and answer, the
-  // person acts, the laser casts when due, the BMS integrates, physics steps.
-  void step_ms() {
-    now_ns += kMsNs;
-    bus.step(now_ns);  // the controller's frames of the last cycle reach the devices
-    person.set_pose(world.pose());
-    // The occupant watches the walkers (not the walls they know): a walker
-    // the chair closes in on makes them sound the horn (an alert the Sentry
-    // counts), the sooner the more tired they are (docs/sim-devices.md, "Alerts").
-    if (now_ns % kPersonWatchNs == 0) person.set_clearance_m(world.people_clearance_m(), world.twist().vx_mps);
-    person.step(now_ns);
-    if (hold_deadman) {
-      // The occupant keeps the enable switch pressed during an autonomous
-      // mission (the controller holds the chair when it is released).
-      hal::JoystickState js = devices.user_input().joystick();
-      js.deadman = true;
-      devices.user_input().set_joystick(js);
-    }
-    devices.bms().set_motor_power_w(world.motor_power_w());
-    if (devices.laser().scan_due(now_ns)) {
-      laser.scan(world, now_ns, scan);
-      (void)devices.laser().publish(scan, now_ns);
-    }
-    devices.step(now_ns);
-    bus.step(now_ns);  // the devices' answers reach the controller's node
-    world.step(0.001);
-    // Integrated speed, not summed pose deltas: the contact solver's
-    // sub-millimetre jitter would add up to metres over a mission.
-    distance_m += std::fabs(world.twist().vx_mps) * 0.001;
-  }
-
-  sim::World world;
-  sim::Laser laser;
-  hal::can::VirtualBus bus;
-  hal::can::VirtualBus::Node* controller_node;
-  OdeWheel left;
-  OdeWheel right;
-  sim::devices::DeviceSet devices;
-  sim::human::Person person;
-  hal::LaserScan scan{};
-  std::int64_t now_ns{0};
-  bool hold_deadman{true};
-  double distance_m{0.0};
-};
-
 controller::ControllerConfig controller_config(const sim::World& world) {
   controller::ControllerConfig c;
   // The controller is configured for the chair it drives (firmware/config:
@@ -385,25 +84,13 @@ controller::ControllerConfig controller_config(const sim::World& world) {
   return c;
 }
 
-std::string drive_states(sim::devices::DeviceSet& d) {
-  return std::string("left ") + hal::canopen::cia402::power_state_name(d.left().power_state()) + ", right " +
-         hal::canopen::cia402::power_state_name(d.right().power_state());
-}
-
-bool drive_stopped_itself(sim::devices::DeviceSet& d) {
-  for (std::size_t i = 0; i < 2; ++i) {
-    const PowerState s = d.drive(i).power_state();
-    if (s != PowerState::kOperationEnabled) return true;
-  }
-  return false;
-}
-
 // ---------------------------------------------------------------------------
 // The mission: paths for the commands, fault bookkeeping, outputs.
 
 class Mission {
  public:
-  Mission(const MissionOptions& o, Inputs& in) : o_(o), in_(in), field_(in.map.grid) {}
+  Mission(const MissionOptions& o, Inputs& in)
+      : o_(o), in_(in), field_(in.map.grid), progress_(!o.quiet && o.progress, "sim") {}
 
   bool prepare(MissionResult& res) {
     const sim::Scenario& sc = in_.scenario;
@@ -429,14 +116,7 @@ class Mission {
       res.error = err;
       return false;
     }
-    for (const sim::FaultInjection& f : sc.faults) {
-      FaultRecord r;
-      r.at_s = f.at_s;
-      r.duration_s = f.duration_s;
-      r.kind = sim::to_string(f.kind);
-      r.target = target_name(f.target);
-      summary_.faults.push_back(r);
-    }
+    FaultBook::add_records(sc.faults, summary_.faults);
     summary_.scenario = sc.name;
     summary_.goal = sc.goal;
     summary_.seed = sc.seed;
@@ -453,7 +133,8 @@ class Mission {
     } else {
       run_lockstep(res);
     }
-    summary_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    summary_.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (res.exit_code != 0) return res;
     finish(res);
     return res;
@@ -483,7 +164,7 @@ class Mission {
     }
     // The mission clock starts when the controller runs (bring-up took bus time).
     t0_ns_ = sim_->now_ns;
-    schedule_faults();
+    sim_->schedule_faults(in_.scenario.faults, t0_ns_);
     const std::int64_t end_ns = t0_ns_ + to_ns(in_.scenario.duration_s);
     std::uint64_t last_joystick = 0;
     std::int64_t next_row_ns = t0_ns_;
@@ -526,14 +207,18 @@ class Mission {
       // the person's stick, or nothing.
       const auto& dc = ctl.drive_counters();
       std::string_view skill = tm.active_skill();
-      if (ctl.safety().stopped()) skill = "stopped";
-      else if (tm.sequencer().blocked()) skill = "blocked";
-      else if (dc.joystick_cycles != last_joystick && skill != "human") skill = "joystick";
+      if (ctl.safety().stopped())
+        skill = "stopped";
+      else if (tm.sequencer().blocked())
+        skill = "blocked";
+      else if (dc.joystick_cycles != last_joystick && skill != "human")
+        skill = "joystick";
       last_joystick = dc.joystick_cycles;
-      add_skill_time(skill, static_cast<double>(ctl.config().period_us) * 1e-6);
-      CtlView view{ctl.safety().stopped(), std::string_view(ctl.safety().reason()), ctl.safety().counters().stops};
+      add_skill_time(summary_, skill, static_cast<double>(ctl.config().period_us) * 1e-6);
+      CtlView view{ctl.safety().stopped(), std::string_view(ctl.safety().reason()),
+                   ctl.safety().counters().stops};
       observe_sim(view);
-            // acl.log: every message the agents exchanged this cycle, and the SKB changes.
+      // acl.log: every message the agents exchanged this cycle, and the SKB changes.
       drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
       drain_skb_notes(tm, to_s(sim_->now_ns - t0_ns_));
       if (sim_->now_ns >= next_row_ns) {
@@ -542,7 +227,7 @@ class Mission {
       }
       // The person presses "confirm" after a latched stop, once the chair stands.
       handle_latched(ctl);
-      progress(sim_->now_ns - t0_ns_);
+      progress_.update(to_s(sim_->now_ns - t0_ns_), in_.scenario.duration_s, *sim_);
       if (mission_over(tm, ctl)) break;
       if (stopped_since_ns_ != 0 && sim_->now_ns - stopped_since_ns_ >= to_ns(o_.stopped_end_s)) {
         summary_.stop_reason = "safety stop: " + std::string(ctl.safety().reason());
@@ -562,7 +247,7 @@ class Mission {
     collect_team_figures(tm);
     (void)ctl.stop();
     drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
-    end_progress();
+    progress_.end();
   }
 
   // ---- the agents
@@ -583,32 +268,18 @@ class Mission {
   bool make_team(std::string& err) {
     world_ = team::world_from_sim(in_.map, in_.places, err);
     if (world_ == nullptr) return false;
-    team::TeamConfig tc;
+    // The chair that is there (the simulated one's wheels and outline), in
+    // the same make_team_config() marca-fw uses, with the one stale-laser limit.
     const sim::ChairParams& chair = sim_->world.chair();
-    tc.nav.wheel_radius_m = chair.wheel_radius_m;
+    team::ChairShape shape;
+    shape.wheel_radius_m = chair.wheel_radius_m;
+    shape.track_m = chair.track_m;
+    shape.front_m = chair.footprint_front_m;
+    shape.rear_m = chair.footprint_rear_m;
+    shape.width_m = chair.footprint_width_m;
+    team::TeamConfig tc = team::make_team_config(
+        shape, world_->model, controller_config(sim_->world).safety.laser_stale_ms);
     tc.nav.learner_reward = o_.nav_learner_reward;
-    tc.sentry.wheel_radius_m = chair.wheel_radius_m;
-    tc.sentry.track_m = chair.track_m;
-    tc.sentry.map = &world_->model.grid;  // the rear swing of a turn is checked against the map
-    // The Sentry guards the chair that is there: its footprint is the
-    // simulated chair's (0.60 m ahead of the axle, 0.50 m behind), not the
-    // Footprint defaults (0.80 / 0.30, a rear-wheel-drive chair).
-    tc.sentry.footprint.front_m = chair.footprint_front_m;
-    tc.sentry.footprint.rear_m = chair.footprint_rear_m;
-    tc.sentry.footprint.half_width_m = chair.footprint_width_m / 2.0;
-    tc.world_modeller.odometry.wheel_radius_m = chair.wheel_radius_m;
-    tc.world_modeller.odometry.track_m = chair.track_m;
-    const agents::world::DoorTable& doors = world_->model.doors;
-    for (std::size_t d = 0; d < doors.size(); ++d) {
-      const agents::world::Door* door = doors.get(static_cast<std::uint8_t>(d));
-      if (tc.sentry.door_count < tc.sentry.doors.size()) {
-        tc.sentry.doors[tc.sentry.door_count++] = {door->x0_m, door->y0_m, door->x1_m, door->y1_m};
-      }
-      if (door->critical && tc.factors.critical_door_count < tc.factors.critical_doors.size()) {
-        tc.factors.critical_doors[tc.factors.critical_door_count++] = {{door->x0_m, door->y0_m},
-                                                                      {door->x1_m, door->y1_m}};
-      }
-    }
     tc.utc_offset_ms = kSimEpochMs;
     team_ = team::Team::make(world_->model, tc);
     const sim::Pose2 st = in_.scenario.start;
@@ -645,7 +316,8 @@ class Mission {
     std::vector<sim::Point2> way;
     // The leg's end is the step's goal (short of a corridor's pose when the
     // corridor is only passed).
-    for (std::size_t i = 0; i < leg->count; ++i) way.push_back({leg->points[i].x_m, leg->points[i].y_m});
+    for (std::size_t i = 0; i < leg->count; ++i)
+      way.push_back({leg->points[i].x_m, leg->points[i].y_m});
     person.set_guide_path(std::move(way));
   }
 
@@ -682,7 +354,8 @@ class Mission {
       }
       return false;
     }
-    if (ac.failed > 0 && !tm.agenda().busy() && tm.agenda().queued() == 0 && still && !ctl.safety().stopped()) {
+    if (ac.failed > 0 && !tm.agenda().busy() && tm.agenda().queued() == 0 && still &&
+        !ctl.safety().stopped()) {
       summary_.stop_reason = "mission failed (the agents gave up)";
       return true;
     }
@@ -690,7 +363,8 @@ class Mission {
     if (halted && still) {
       if (halted_ns_ == 0) halted_ns_ = sim_->now_ns;
       if (sim_->now_ns - halted_ns_ >= to_ns(2.0)) {
-        summary_.stop_reason = tm.agenda().stopped() ? "stopped by the person" : "cancelled by the person";
+        summary_.stop_reason =
+            tm.agenda().stopped() ? "stopped by the person" : "cancelled by the person";
         return true;
       }
     } else {
@@ -729,10 +403,11 @@ class Mission {
       summary_.agents_healthy = summary_.agents_healthy && a->healthy();
       for (std::size_t i = 0; i < a->skb().size(); ++i) {
         const agents::cas::Fact& f = a->skb().at(i);
-        if (f.pred == agents::cas::Predicate::kAgent) continue;  // capabilities name kinds, not tasks
+        if (f.pred == agents::cas::Predicate::kAgent)
+          continue;  // capabilities name kinds, not tasks
         const std::string_view h = agents::cas::head_of(a->skb().terms().view(f.term));
-        if (h == "plan" || h == "execute-plan" || h == "go-to" || h == "open-door" || h == "confirm-route" ||
-            h == "follow-path" || h == "stop") {
+        if (h == "plan" || h == "execute-plan" || h == "go-to" || h == "open-door" ||
+            h == "confirm-route" || h == "follow-path" || h == "stop") {
           ++summary_.task_facts_left;
         }
       }
@@ -740,64 +415,29 @@ class Mission {
       summary_.open_conversations_left += a->iai().open_count();
     }
   }
-  static std::string_view unit_name(agents::navigational::NavigationalAgent& nav, std::uint8_t unit) {
+  static std::string_view unit_name(agents::navigational::NavigationalAgent& nav,
+                                    std::uint8_t unit) {
     switch (unit) {
-      case 0: return nav.deliberative().name();
-      case 1: return nav.reactive().name();
-      case 2: return nav.human().name();
-      default: return "stop";
+      case 0:
+        return nav.deliberative().name();
+      case 1:
+        return nav.reactive().name();
+      case 2:
+        return nav.human().name();
+      default:
+        return "stop";
     }
-  }
-
-  struct CtlView {
-    bool stopped{false};
-    std::string_view reason;
-    std::uint64_t stops{0};  // latches so far
-  };
-  // Per fault: the state when it began, so a reaction is a new stop, not one
-  // still held from an earlier fault.
-  struct FaultWatch {
-    bool armed{false};
-    std::uint64_t stops_at_begin{0};
-    bool drives_enabled_at_begin{false};
-    bool stopped_at_begin{false};
-  };
-  std::vector<FaultWatch> watch_;
-
-  // The scenario's times count from the mission start (the controller
-  // running); the DeviceSet counts bus time from power-on.
-  void schedule_faults() {
-    std::vector<sim::FaultInjection> shifted = in_.scenario.faults;
-    for (sim::FaultInjection& f : shifted) f.at_s += to_s(t0_ns_);
-    (void)sim_->devices.schedule(shifted);
-  }
-
-  // The way from `from` to the mission's goal that the run left undriven: the
-  // shortest grid path on the map (doors are open on the map; a chair inside
-  // a wall's inflation still finds one with the small radius), else the
-  // straight line. 0 without a goal.
-  double route_left(sim::Point2 from) const {
-    const sim::Place* g = in_.places.find_place(in_.scenario.goal);
-    if (g == nullptr) return 0.0;
-    const sim::Point2 to{g->pose.x_m, g->pose.y_m};
-    GridPathConfig cfg;
-    cfg.robot_radius_m = 0.15;
-    cfg.clearance_weight = 0.0;
-    GridPath path;
-    std::string why;
-    if (plan_grid_path(in_.map.grid, field_, from, to, cfg, path, why)) return path.length_m;
-    return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m);
   }
 
   // The controller believes it arrived (odometry); the world says whether it did.
   void judge_arrival() {
-    const sim::Place* g = in_.places.find_place(in_.scenario.goal);
-    const sim::Pose2 p = sim_->world.pose();
-    const double d = g == nullptr ? 0.0 : std::hypot(g->pose.x_m - p.x_m, g->pose.y_m - p.y_m);
-    const double tol = g == nullptr ? 0.0 : std::max(g->radius_m, 0.3);
+    double d = 0.0;
+    double tol = 0.0;
+    goal_distance(in_, sim_->world.pose(), d, tol);
     summary_.arrived = d <= tol;
     char b[160];
-    std::snprintf(b, sizeof b, "controller reports arrival %.2f m from the goal (odometry drift)", d);
+    std::snprintf(b, sizeof b, "controller reports arrival %.2f m from the goal (odometry drift)",
+                  d);
     summary_.stop_reason = summary_.arrived ? "arrived" : b;
   }
 
@@ -809,70 +449,12 @@ class Mission {
     return m;
   }
 
-  void add_skill_time(std::string_view skill, double dt) {
-    for (auto& [name, t] : summary_.skill_time_s) {
-      if (name == skill) {
-        t += dt;
-        return;
-      }
-    }
-    summary_.skill_time_s.emplace_back(std::string(skill), dt);
-  }
-
   void write_row(std::string_view skill, double min_range_m) {
-    const sim::Pose2 p = sim_->world.pose();
-    const sim::Twist tw = sim_->world.twist();
-    TrajectoryRow r{to_s(sim_->now_ns - t0_ns_), p.x_m, p.y_m, p.theta_rad, tw.vx_mps, tw.wz_rad_s, skill, min_range_m};
-    traj_ << format_trajectory_row(r);
+    traj_ << format_trajectory_row(sim_->row(to_s(sim_->now_ns - t0_ns_), skill, min_range_m));
   }
 
-  // Fault reactions: the controller's latched stop, or (freeze, heartbeat
-  // loss) the drives' own quick stop; then standstill.
   void observe_sim(const CtlView& ctl) {
-    const double t = to_s(sim_->now_ns - t0_ns_);
-    const double v = std::fabs(sim_->world.twist().vx_mps);
-    watch_.resize(summary_.faults.size());
-    for (std::size_t i = 0; i < summary_.faults.size(); ++i) {
-      FaultRecord& f = summary_.faults[i];
-      FaultWatch& w = watch_[i];
-      if (t < f.at_s) continue;
-      // A reaction counts while the fault is active and 2 s after it ended.
-      const bool watching = f.duration_s <= 0.0 || t <= f.at_s + f.duration_s + 2.0;
-      if (!w.armed) {
-        w.armed = true;
-        w.stops_at_begin = ctl.stops;
-        w.stopped_at_begin = ctl.stopped;
-        w.drives_enabled_at_begin = !drive_stopped_itself(sim_->devices);
-      }
-      if (!f.stopped && watching) {
-        if (ctl.stopped && ctl.stops > w.stops_at_begin) {
-          f.stopped = true;
-          f.reaction_s = t - f.at_s;
-          f.reaction = std::string(ctl.reason);
-        } else if (w.drives_enabled_at_begin && drive_stopped_itself(sim_->devices)) {
-          f.stopped = true;
-          f.reaction_s = t - f.at_s;
-          f.reaction = std::string("drives stopped on their own (") +
-                       (sim_->devices.left().controller_heartbeat_lost() ||
-                                sim_->devices.right().controller_heartbeat_lost()
-                            ? "controller heartbeat lost"
-                            : "drive state change") +
-                       "): " + drive_states(sim_->devices);
-        }
-      }
-      // The drives reacted first (their own fault reaction): add the
-      // controller's latch when it follows.
-      if (f.stopped && ctl.stopped && f.reaction.rfind("drives stopped", 0) == 0 &&
-          f.reaction.find("; controller: ") == std::string::npos) {
-        char b[48];
-        std::snprintf(b, sizeof b, " (+%.3f s)", t - f.at_s);
-        f.reaction += "; controller: " + std::string(ctl.reason) + b;
-      }
-      if (f.stopped && f.standstill_s < 0.0 && v < kStandstillMps) {
-        f.standstill_s = t - f.at_s;
-        f.drive_states = drive_states(sim_->devices);
-      }
-    }
+    book_.observe(to_s(sim_->now_ns - t0_ns_), ctl, *sim_, summary_.faults);
   }
 
   template <typename Ctl>
@@ -890,7 +472,8 @@ class Mission {
       return;
     }
     if (still_since_ns_ == 0) still_since_ns_ = sim_->now_ns;
-    if (o_.auto_reset_after_s > 0.0 && sim_->now_ns - still_since_ns_ >= to_ns(o_.auto_reset_after_s) &&
+    if (o_.auto_reset_after_s > 0.0 &&
+        sim_->now_ns - still_since_ns_ >= to_ns(o_.auto_reset_after_s) &&
         sim_->now_ns >= next_reset_ns_) {
       ctl.request_reset();
       ++resets_asked_;
@@ -902,7 +485,8 @@ class Mission {
     acl::AclMessage m{};
     team::TeamBus& bus = tm.bus();
     for (acl::Lane lane = 0; lane < team::TeamBus::kLanes; ++lane) {
-      while (bus.drain_tap(lane, m)) acl_ << format_acl_line(t_s, acl::to_string(m, bus.directory()));
+      while (bus.drain_tap(lane, m))
+        acl_ << format_acl_line(t_s, acl::to_string(m, bus.directory()));
     }
   }
 
@@ -920,10 +504,13 @@ class Mission {
         const agents::cas::JournalEntry* e = j.find(seq);
         if (e == nullptr) continue;
         char buf[192];
-        const std::size_t n = agents::cas::format_journal_entry(*e, buf, sizeof buf, &tm.bus().directory());
+        const std::size_t n =
+            agents::cas::format_journal_entry(*e, buf, sizeof buf, &tm.bus().directory());
         const std::string_view text(buf, std::min(n, sizeof buf - 1));
-        if (text.size() < 2 || (text[1] != 'I' && text[1] != 'D')) continue;  // beliefs are too many to draw
-        if (text.find("(pose robot") != std::string_view::npos) continue;     // the pose stream, every 0.2 s
+        if (text.size() < 2 || (text[1] != 'I' && text[1] != 'D'))
+          continue;  // beliefs are too many to draw
+        if (text.find("(pose robot") != std::string_view::npos)
+          continue;  // the pose stream, every 0.2 s
         char head[64];
         std::snprintf(head, sizeof head, "%.3f ; ", t_s);
         acl_ << head << tm.bus().directory().name(agents[k]->id()) << ' ' << text << '\n';
@@ -935,59 +522,12 @@ class Mission {
   // ---- real time
   void run_realtime(MissionResult& res);
 
-  // ---- progress on stderr
-  void progress(std::int64_t t_ns) {
-    if (o_.quiet || !o_.progress) return;
-    const double t = to_s(t_ns);
-    if (tty_ < 0) tty_ = isatty(STDERR_FILENO) ? 1 : 0;
-    const double every = tty_ == 1 ? 0.5 : 10.0;
-    if (t < next_progress_s_) return;
-    next_progress_s_ = t + every;
-    const sim::Pose2 p = sim_->world.pose();
-    if (tty_ == 1) {
-      std::fprintf(stderr, "\r[sim] t=%6.1f/%.0f s  x=%6.2f y=%6.2f  distance=%6.1f m  collisions=%llu   ", t,
-                   in_.scenario.duration_s, p.x_m, p.y_m, sim_->distance_m,
-                   static_cast<unsigned long long>(sim_->world.collision_count()));
-    } else {
-      std::fprintf(stderr, "[sim] t=%.1f/%.0f s x=%.2f y=%.2f distance=%.1f m collisions=%llu\n", t,
-                   in_.scenario.duration_s, p.x_m, p.y_m, sim_->distance_m,
-                   static_cast<unsigned long long>(sim_->world.collision_count()));
-    }
-  }
-  void end_progress() {
-    if (!o_.quiet && o_.progress && tty_ == 1) std::fprintf(stderr, "\n");
-  }
-
   void finish(MissionResult& res) {
-    sim::World& w = sim_->world;
-    summary_.sim_time_s = to_s(end_sim_ns_ - t0_ns_);
-    for (std::size_t i = 0; i < summary_.faults.size() && i < watch_.size(); ++i) {
-      FaultRecord& f = summary_.faults[i];
-      if (!f.stopped && watch_[i].armed) {
-        f.reaction = watch_[i].stopped_at_begin || !watch_[i].drives_enabled_at_begin
-                         ? "none: the chair was already stopped when the fault began"
-                         : "none: the controller did not stop";
-      }
-    }
-    summary_.collisions = w.collision_count();
-    for (const sim::Collision& c : w.collisions()) {
-      summary_.collision_events.push_back(
-          {c.time_s - to_s(t0_ns_), c.contact.x_m, c.contact.y_m, sim::to_string(c.kind), c.what});
-    }
-    summary_.distance_m = sim_->distance_m;
-    summary_.min_clearance_m = w.min_clearance_m();
-    // What the person did for the mission: doors opened (or tried), guidance
-    // given (or declined), stop presses on a close obstacle.
-    const sim::human::PersonCounters& pc = sim_->person.counters();
-    summary_.human_interventions = pc.doors_opened + pc.doors_failed + pc.guides_done + pc.guides_unable + pc.alerts;
-    const sim::Pose2 p = w.pose();
-    summary_.final_x_m = p.x_m;
-    summary_.final_y_m = p.y_m;
-    summary_.final_theta_rad = p.theta_rad;
-    summary_.final_speed_mps = w.twist().vx_mps;
-    summary_.battery_soc_pct = sim_->devices.bms().battery().soc_pct();
+    book_.finish(summary_.faults);
+    fill_world_summary(*sim_, t0_ns_, end_sim_ns_, summary_);
     if (summary_.stop_reason.empty()) summary_.stop_reason = "duration";
-    summary_.remaining_route_m = summary_.arrived ? 0.0 : route_left({p.x_m, p.y_m});
+    summary_.remaining_route_m =
+        summary_.arrived ? 0.0 : route_left(in_, field_, {summary_.final_x_m, summary_.final_y_m});
     traj_.close();
     acl_.close();
     if (o_.write_files) {
@@ -995,7 +535,8 @@ class Mission {
       route << "x_m,y_m\n" << route_csv_;
       if (trace_) {
         std::array<std::string, agents::cas::kSkillUnits> names{};
-        for (std::uint8_t k = 0; k < names.size(); ++k) names[k] = std::string(unit_name(team_->navigational(), k));
+        for (std::uint8_t k = 0; k < names.size(); ++k)
+          names[k] = std::string(unit_name(team_->navigational(), k));
         std::ofstream dec(res.out_dir + "/decisions.csv");
         dec << trace_->csv(names);
       }
@@ -1016,20 +557,7 @@ class Mission {
       std::ofstream js(res.out_dir + "/summary.json");
       js << format_summary_json(summary_);
     }
-    if (o_.plot) {
-      std::vector<std::string> skills;
-      for (const auto& [name, t] : summary_.skill_time_s) skills.push_back(name);
-      const std::string script = find_toolchain_dir() + "/plot_trajectory.gp";
-      std::string err;
-      if (!fs::exists(script)) {
-        err = "plot script not found (" + script + ")";
-      } else if (render_trajectory_png(script, in_.map.info, in_.map.grid, res.out_dir + "/trajectory.csv", skills,
-                                       in_.scenario.name + ": " + summary_.stop_reason,
-                                       res.out_dir + "/trajectory.png", err)) {
-        err.clear();
-      }
-      if (!err.empty() && !o_.quiet) std::fprintf(stderr, "marca sim: no trajectory.png: %s\n", err.c_str());
-    }
+    if (o_.plot) render_trajectory(in_, summary_, res.out_dir, o_.quiet, "marca sim");
     res.summary = summary_;
   }
 
@@ -1045,6 +573,8 @@ class Mission {
   std::array<std::uint64_t, 7> journal_seen_{};
   std::int64_t halted_ns_{0};
   MissionSummary summary_;
+  FaultBook book_;
+  Progress progress_;
   CaptureSink capture_;
   std::ofstream traj_;
   std::ofstream acl_;
@@ -1056,8 +586,6 @@ class Mission {
   std::int64_t next_reset_ns_{0};
   std::uint64_t resets_asked_{0};
   std::string route_csv_;
-  double next_progress_s_{0.0};
-  int tty_{-1};
 };
 
 // ---------------------------------------------------------------------------
@@ -1086,7 +614,8 @@ void Mission::run_realtime(MissionResult& res) {
   std::thread ctl_thread([&] {
     rt::RtSetupConfig rc;
     rc.fifo_priority = 80;
-    granted = rt::apply_rt_setup(rc);  // refused parts are reported once; the run goes on without them
+    granted =
+        rt::apply_rt_setup(rc);  // refused parts are reported once; the run goes on without them
     const hal::LifecycleResult r = ctl.start();
     if (!r.ok) {
       start_error = std::string(r.reason);
@@ -1128,7 +657,7 @@ void Mission::run_realtime(MissionResult& res) {
     if (st == 1 && !mission_started) {
       mission_started = true;
       t0_ns_ = sim_->now_ns;
-        schedule_faults();
+      sim_->schedule_faults(in_.scenario.faults, t0_ns_);
       end_ns = t0_ns_ + to_ns(in_.scenario.duration_s);
       next_row_ns = t0_ns_;
     }
@@ -1152,15 +681,18 @@ void Mission::run_realtime(MissionResult& res) {
     drain_acl(tm, to_s(t));  // the tap rings: one consumer, this thread
     const char* skill = "idle";
     const hal::JoystickState& js = sim_->devices.user_input().joystick();
-    if (drives_stopped) skill = "stopped";
-    else if (std::hypot(static_cast<double>(js.x), static_cast<double>(js.y)) > 0.05) skill = "joystick";
-    else if (tm.status().driving.load(std::memory_order_acquire)) skill = "agents";
-    add_skill_time(skill, 0.001);
+    if (drives_stopped)
+      skill = "stopped";
+    else if (std::hypot(static_cast<double>(js.x), static_cast<double>(js.y)) > 0.05)
+      skill = "joystick";
+    else if (tm.status().driving.load(std::memory_order_acquire))
+      skill = "agents";
+    add_skill_time(summary_, skill, 0.001);
     if (sim_->now_ns >= next_row_ns) {
       write_row(skill, 0.0);
       next_row_ns += row_ns;
     }
-    progress(t);
+    progress_.update(to_s(t), in_.scenario.duration_s, *sim_);
     const bool still = std::fabs(sim_->world.twist().vx_mps) < kStandstillMps;
     if (tm.status().done.load(std::memory_order_acquire) > 0 && still) {
       if (arrived_ns_ == 0) arrived_ns_ = sim_->now_ns;
@@ -1191,10 +723,12 @@ void Mission::run_realtime(MissionResult& res) {
   stop_sim.store(false);
   ctl_thread.join();
   planner_thread.join();
-  end_progress();
+  progress_.end();
   if (ctl_state.load() == 2 || !mission_started) {
     res.exit_code = 1;
-    res.error = "controller start failed: " + (bringup_timeout ? std::string("bring-up did not finish within 30 s") : start_error);
+    res.error =
+        "controller start failed: " +
+        (bringup_timeout ? std::string("bring-up did not finish within 30 s") : start_error);
     return;
   }
   write_row("end", 0.0);
@@ -1206,7 +740,8 @@ void Mission::run_realtime(MissionResult& res) {
   drain_acl(tm, to_s(sim_->now_ns - t0_ns_));
   for (FaultRecord& f : summary_.faults) {
     if (f.stopped && f.reaction.rfind("drives stopped", 0) != 0) continue;
-    if (f.stopped && ctl.safety().counters().stops > 0 && f.reaction.empty()) f.reaction = summary_.final_safety_reason;
+    if (f.stopped && ctl.safety().counters().stops > 0 && f.reaction.empty())
+      f.reaction = summary_.final_safety_reason;
   }
   const rt::TimingReport report = ctl.timing_report();
   summary_.timing_text = rt::format_rt_setup(granted) + "\n" + rt::format_text(report);
@@ -1258,8 +793,12 @@ std::string find_repo_subdir(const char* sub, const char* marker) {
 
 }  // namespace
 
-std::string find_sim_dir() { return find_repo_subdir("sim", "scenarios/default.yaml"); }
-std::string find_toolchain_dir() { return find_repo_subdir("toolchain", "plot_trajectory.gp"); }
+std::string find_sim_dir() {
+  return find_repo_subdir("sim", "scenarios/default.yaml");
+}
+std::string find_toolchain_dir() {
+  return find_repo_subdir("toolchain", "plot_trajectory.gp");
+}
 
 MissionResult run_mission(const MissionOptions& options) {
   MissionResult res;

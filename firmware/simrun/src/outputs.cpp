@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,7 +15,9 @@ namespace marca::simrun {
 namespace {
 
 // -0.0000 and 0.0000 print differently; a value that rounds to zero is 0.
-double clean(double v, double quantum) { return std::fabs(v) < quantum / 2.0 ? 0.0 : v; }
+double clean(double v, double quantum) {
+  return std::fabs(v) < quantum / 2.0 ? 0.0 : v;
+}
 
 // JSON numbers at a fixed precision (so the file does not depend on the last
 // bits of a double's shortest representation across compilers).
@@ -26,13 +29,19 @@ double round_to(double v, double digits) {
 
 }  // namespace
 
+std::size_t format_trajectory_row(const TrajectoryRow& r, char* buf, std::size_t size) {
+  if (size == 0) return 0;
+  const int n = std::snprintf(
+      buf, size, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.*s,%.3f\n", r.t_s, clean(r.x_m, 1e-4),
+      clean(r.y_m, 1e-4), clean(r.theta_rad, 1e-4), clean(r.v_mps, 1e-4), clean(r.w_rad_s, 1e-4),
+      static_cast<int>(r.skill.size()), r.skill.data(), clean(r.min_range_m, 1e-3));
+  if (n <= 0) return 0;
+  return std::min(static_cast<std::size_t>(n), size - 1);
+}
+
 std::string format_trajectory_row(const TrajectoryRow& r) {
   char buf[256];
-  const int n = std::snprintf(buf, sizeof buf, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.*s,%.3f\n", r.t_s,
-                              clean(r.x_m, 1e-4), clean(r.y_m, 1e-4), clean(r.theta_rad, 1e-4),
-                              clean(r.v_mps, 1e-4), clean(r.w_rad_s, 1e-4), static_cast<int>(r.skill.size()),
-                              r.skill.data(), clean(r.min_range_m, 1e-3));
-  return std::string(buf, n > 0 ? static_cast<std::size_t>(n) : 0u);
+  return std::string(buf, format_trajectory_row(r, buf, sizeof buf));
 }
 
 std::string format_acl_line(double t_s, std::string_view fipa) {
@@ -55,8 +64,11 @@ std::string format_summary_json(const MissionSummary& s) {
   j["collisions"] = s.collisions;
   auto events = nlohmann::ordered_json::array();
   for (const CollisionRecord& c : s.collision_events) {
-    events.push_back({{"t_s", round_to(c.t_s, 3)}, {"x_m", round_to(c.x_m, 3)}, {"y_m", round_to(c.y_m, 3)},
-                      {"kind", c.kind}, {"what", c.what}});
+    events.push_back({{"t_s", round_to(c.t_s, 3)},
+                      {"x_m", round_to(c.x_m, 3)},
+                      {"y_m", round_to(c.y_m, 3)},
+                      {"kind", c.kind},
+                      {"what", c.what}});
   }
   j["collision_events"] = events;
   j["sim_time_s"] = round_to(s.sim_time_s, 3);
@@ -99,36 +111,42 @@ std::string format_summary_json(const MissionSummary& s) {
   j["safety_stops"] = s.safety_stops;
   j["final_safety_reason"] = s.final_safety_reason;
   j["final_hal_reason"] = s.final_hal_reason;
-  j["final_pose"] = {{"x_m", round_to(s.final_x_m, 3)}, {"y_m", round_to(s.final_y_m, 3)},
+  j["final_pose"] = {{"x_m", round_to(s.final_x_m, 3)},
+                     {"y_m", round_to(s.final_y_m, 3)},
                      {"theta_rad", round_to(s.final_theta_rad, 3)}};
   j["final_speed_mps"] = round_to(s.final_speed_mps, 3);
   j["battery_soc_pct"] = round_to(s.battery_soc_pct, 3);
   if (!s.timing_json.empty()) {
     j["timing"] = nlohmann::ordered_json::parse(s.timing_json, nullptr, false);
   }
+  if (!s.chair_json.empty()) {
+    j["chair"] = nlohmann::ordered_json::parse(s.chair_json, nullptr, false);
+  }
   return j.dump(2) + "\n";
 }
 
-bool render_trajectory_png(const std::string& script, const sim::MapInfo& map, const sim::OccupancyGrid& grid,
-                           const std::string& csv, const std::vector<std::string>& skills, const std::string& title,
+bool render_trajectory_png(const std::string& script, const sim::MapInfo& map,
+                           const sim::OccupancyGrid& grid, const std::string& csv,
+                           const std::vector<std::string>& skills, const std::string& title,
                            const std::string& png, std::string& error) {
   // The PGM's raster is the last width*height bytes (P5, 8 bit); gnuplot reads
   // it as a raw array after the header.
   std::error_code ec;
   const auto size = std::filesystem::file_size(map.image_path, ec);
-  const auto raster = static_cast<std::uintmax_t>(grid.width()) * static_cast<std::uintmax_t>(grid.height());
+  const auto raster =
+      static_cast<std::uintmax_t>(grid.width()) * static_cast<std::uintmax_t>(grid.height());
   if (ec || size < raster) {
     error = "cannot read the map image " + map.image_path + " as 8-bit PGM";
     return false;
   }
   std::string modes;
   for (const std::string& s : skills) modes += (modes.empty() ? "" : " ") + s;
-  const std::string vars = "pgm=" + gp_string(map.image_path) + "; csv=" + gp_string(csv) +
-                           "; png=" + gp_string(png) + "; title_text=" + gp_string(title) +
-                           "; skills=" + gp_string(modes) + "; res=" + std::to_string(map.resolution_m) +
-                           "; ox=" + std::to_string(map.origin.x_m) + "; oy=" + std::to_string(map.origin.y_m) +
-                           "; wpx=" + std::to_string(grid.width()) + "; hpx=" + std::to_string(grid.height()) +
-                           "; skip=" + std::to_string(size - raster);
+  const std::string vars =
+      "pgm=" + gp_string(map.image_path) + "; csv=" + gp_string(csv) + "; png=" + gp_string(png) +
+      "; title_text=" + gp_string(title) + "; skills=" + gp_string(modes) +
+      "; res=" + std::to_string(map.resolution_m) + "; ox=" + std::to_string(map.origin.x_m) +
+      "; oy=" + std::to_string(map.origin.y_m) + "; wpx=" + std::to_string(grid.width()) +
+      "; hpx=" + std::to_string(grid.height()) + "; skip=" + std::to_string(size - raster);
   return run_gnuplot(script, vars, error);
 }
 
@@ -145,8 +163,10 @@ namespace {
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
+    if (c == '\'')
+      q += "'\\''";
+    else
+      q += c;
   }
   return q + "'";
 }
@@ -168,8 +188,8 @@ bool run_gnuplot(const std::string& script, const std::string& vars, std::string
   while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
   const int st = pclose(p);
   if (st != 0) {
-    error = "gnuplot failed (" + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ") on " + script +
-            (out.empty() ? std::string(" (is gnuplot installed?)") : ": " + out);
+    error = "gnuplot failed (" + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ") on " +
+            script + (out.empty() ? std::string(" (is gnuplot installed?)") : ": " + out);
     return false;
   }
   return true;

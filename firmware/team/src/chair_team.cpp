@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <fstream>
 
 #include "marca/acl/codec.hpp"
 #include "marca/agents/learning/nav.hpp"
@@ -29,7 +31,8 @@ std::string pose_text(double x_m, double y_m, double theta_rad) {
 
 bool dir_writable(const std::string& dir) {
   struct stat st {};
-  return ::stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && ::access(dir.c_str(), W_OK | X_OK) == 0;
+  return ::stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode) &&
+         ::access(dir.c_str(), W_OK | X_OK) == 0;
 }
 
 }  // namespace
@@ -67,7 +70,7 @@ TeamConfig make_team_config(const ChairShape& chair, const agents::world::WorldM
     }
     if (door->critical && tc.factors.critical_door_count < tc.factors.critical_doors.size()) {
       tc.factors.critical_doors[tc.factors.critical_door_count++] = {{door->x0_m, door->y0_m},
-                                                                    {door->x1_m, door->y1_m}};
+                                                                     {door->x1_m, door->y1_m}};
     }
   }
   return tc;
@@ -77,15 +80,18 @@ std::string capacity_error(std::uint32_t width, std::uint32_t height) {
   const double cells = static_cast<double>(width) * static_cast<double>(height);
   if (cells <= static_cast<double>(kMaxGridCells)) return {};
   char buf[200];
-  std::snprintf(buf, sizeof buf, "map %u x %u = %.2f M cells; this build holds %.2f M (team::kMaxGridCells)",
-                width, height, cells / 1e6, static_cast<double>(kMaxGridCells) / 1e6);
+  std::snprintf(buf, sizeof buf,
+                "map %u x %u = %.2f M cells; this build holds %.2f M (team::kMaxGridCells)", width,
+                height, cells / 1e6, static_cast<double>(kMaxGridCells) / 1e6);
   return buf;
 }
 
-ChairTeam::~ChairTeam() { stop_threads(); }
+ChairTeam::~ChairTeam() {
+  stop_threads();
+}
 
-std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg, std::int64_t utc_offset_ms,
-                                           std::string& error) {
+std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg,
+                                           std::int64_t utc_offset_ms, std::string& error) {
   std::unique_ptr<ChairTeam> ct(new ChairTeam());
   ct->cfg_ = cfg;
   const controller::WorldConfig& wc = cfg.world;
@@ -113,10 +119,38 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
     start_text = "\"" + wc.start_place + "\" ";
   }
   start_text += pose_text(start.x_m, start.y_m, start.theta_rad);
+  // A restart soon after the last saved pose starts there (a watchdog restart
+  // mid-corridor), a cold start at world.start.
+  const std::string state_dir = cfg.learning.state_dir;
+  if (dir_writable(state_dir)) ct->pose_path_ = state_dir + "/last-pose";
+  std::string resume_note;
+  if (wc.resume_within_s > 0) {
+    const std::string lp = state_dir + "/last-pose";
+    struct stat st {};
+    if (::stat(lp.c_str(), &st) == 0) {
+      const double age_s = std::difftime(std::time(nullptr), st.st_mtime);
+      double x = 0.0, y = 0.0, th = 0.0;
+      std::ifstream in(lp);
+      std::uint32_t c0 = 0, r0 = 0;
+      if (age_s > static_cast<double>(wc.resume_within_s)) {
+        resume_note = "  (" + lp + " is " + std::to_string(static_cast<long long>(age_s)) +
+                      " s old, beyond world.resume_within_s: a cold start)\n";
+      } else if (!(in >> x >> y >> th) || !std::isfinite(x) || !std::isfinite(y) ||
+                 !std::isfinite(th) || !w.grid.to_cell(x, y, c0, r0) || w.grid.occupied(c0, r0)) {
+        resume_note = "  (" + lp + " ignored: not a free pose on this map)\n";
+      } else {
+        start = {x, y, th};
+        start_text = "the last pose " + pose_text(x, y, th) + ", saved " +
+                     std::to_string(static_cast<long long>(age_s)) + " s ago in " + lp +
+                     " (world.start is for a cold start)";
+      }
+    }
+  }
   std::uint32_t col = 0;
   std::uint32_t row = 0;
   if (!w.grid.to_cell(start.x_m, start.y_m, col, row) || w.grid.occupied(col, row)) {
-    error = wc.where + ": world.start " + start_text + " is inside a wall or off the map " + wc.map_path;
+    error = wc.where + ": world.start " + start_text + " is inside a wall or off the map " +
+            wc.map_path;
     return nullptr;
   }
   TeamConfig tc = make_team_config(chair_shape(cfg), w, cfg.controller.safety.laser_stale_ms);
@@ -133,7 +167,8 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
   if (lc.mode != controller::LearningMode::kRule) {
     ct->table_path_ = lc.state_dir + "/nav-q-learning";
     if (lc.mode == controller::LearningMode::kOnline && !dir_writable(lc.state_dir)) {
-      error = "learning.state_dir " + lc.state_dir + " is not a writable directory (learning: online saves there)";
+      error = "learning.state_dir " + lc.state_dir +
+              " is not a writable directory (learning: online saves there)";
       return nullptr;
     }
     ct->learner_ = std::make_unique<agents::learning::LearnerSlot>();
@@ -151,27 +186,35 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
       ct->learning_ = online;
       ct->team_->navigational().set_selector(ct->learner_->selector());
       if (r.ok) {
-        learn_text = std::string("Q-learning, ") + (online ? "online" : "frozen") + ", table " + r.file + " (seq " +
-                     std::to_string(r.seq) + ")";
+        learn_text = std::string("Q-learning, ") + (online ? "online" : "frozen") + ", table " +
+                     r.file + " (seq " + std::to_string(r.seq) + ")";
       } else {
-        learn_text = "Q-learning, online, from the rule's prior (no valid table yet: " + r.message + ")";
+        learn_text =
+            "Q-learning, online, from the rule's prior (no valid table yet: " + r.message + ")";
       }
     }
   }
   const controller::PlannerThreadConfig& pt = cfg.planner;
-  ct->banner_ = "mode marca: World Modeller, Agenda, Planner, Plan Sequencer, Navigational, Manipulation, Sentry\n";
+  ct->banner_ =
+      "mode marca: World Modeller, Agenda, Planner, Plan Sequencer, Navigational, Manipulation, "
+      "Sentry\n";
   char grid[96];
-  std::snprintf(grid, sizeof grid, " (%u x %u cells at %.3f m)", w.grid.width, w.grid.height, w.grid.resolution_m);
+  std::snprintf(grid, sizeof grid, " (%u x %u cells at %.3f m)", w.grid.width, w.grid.height,
+                w.grid.resolution_m);
   ct->banner_ += "  map " + wc.map_path + grid + "\n";
-  ct->banner_ += "  places " + wc.places_path + " (" + std::to_string(w.places.size()) + " places, " +
-                 std::to_string(w.doors.size()) + " doors)\n";
-  ct->banner_ += "  start " + start_text + "\n";
+  ct->banner_ += "  places " + wc.places_path + " (" + std::to_string(w.places.size()) +
+                 " places, " + std::to_string(w.doors.size()) + " doors)\n";
+  ct->banner_ += "  start " + start_text + "\n" + resume_note;
+  if (ct->pose_path_.empty())
+    ct->banner_ += "  the last pose is not kept: " + state_dir + " is not a writable folder\n";
   ct->banner_ += "  planner thread: " +
-                 (pt.fifo_priority > 0 ? "SCHED_FIFO " + std::to_string(pt.fifo_priority) : std::string("normal")) +
+                 (pt.fifo_priority > 0 ? "SCHED_FIFO " + std::to_string(pt.fifo_priority)
+                                       : std::string("normal")) +
                  (pt.cpu >= 0 ? ", CPU " + std::to_string(pt.cpu) : std::string()) + ", every " +
                  std::to_string(pt.period_ms) + " ms\n";
   ct->banner_ += "  Navigational Smart Selector: " + learn_text + "\n";
-  ct->banner_ += "  laser freshness and contents: the Sentry (the safety monitor keeps device liveness)";
+  ct->banner_ +=
+      "  laser freshness and contents: the Sentry (the safety monitor keeps device liveness)";
   return ct;
 }
 
@@ -212,7 +255,8 @@ void ChairTeam::planner_main() {
   rt::RtSetupConfig rc;
   rc.fifo_priority = cfg_.planner.fifo_priority;
   rc.cpu = cfg_.planner.cpu;
-  rc.lock_memory = false;  // the loop's thread locked the process's memory already
+  rc.lock_memory = false;       // the loop's thread locked the process's memory already
+  rc.zero_dma_latency = false;  // the loop's setup holds it for the process
   const rt::RtSetupResult r = rt::apply_rt_setup(rc);
   std::printf("planner thread: %s\n", rt::format_rt_setup(r).c_str());
   std::fflush(stdout);
@@ -231,7 +275,13 @@ void ChairTeam::log_main() {
   acl::AclMessage m{};
   TeamBus& bus = team_->bus();
   bool last = false;
+  std::uint32_t pose_seen = 0;
+  std::int64_t next_pose_ns = clock.now_ns();
   while (true) {
+    if (clock.now_ns() >= next_pose_ns) {
+      next_pose_ns += 1000 * kMsNs;
+      save_pose(pose_seen);
+    }
     const bool stopping = stop_.load(std::memory_order_acquire);
     const double t_s = static_cast<double>(clock.now_ns() - t0_ns_) * 1e-9;
     for (acl::Lane lane = 0; lane < TeamBus::kLanes; ++lane) {
@@ -252,9 +302,24 @@ void ChairTeam::log_main() {
   }
 }
 
+void ChairTeam::save_pose(std::uint32_t& seen) noexcept {
+  if (pose_path_.empty()) return;
+  double x = 0.0, y = 0.0, th = 0.0;
+  std::uint32_t seq = 0;
+  if (!team_->status().pose.read(x, y, th, seq) || seq == seen) return;
+  seen = seq;
+  // tmp + rename: a crash mid-write leaves the previous pose, never half of one.
+  const std::string tmp = pose_path_ + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) return;
+  const bool ok = std::fprintf(f, "%.4f %.4f %.5f\n", x, y, th) > 0;
+  if (std::fclose(f) == 0 && ok) (void)std::rename(tmp.c_str(), pose_path_.c_str());
+}
+
 void ChairTeam::saver_main() {
   rt::MonotonicClock clock;
-  const std::int64_t every = static_cast<std::int64_t>(cfg_.learning.save_every_min) * 60'000 * kMsNs;
+  const std::int64_t every =
+      static_cast<std::int64_t>(cfg_.learning.save_every_min) * 60'000 * kMsNs;
   std::int64_t next_periodic = clock.now_ns() + every;
   while (!stop_.load(std::memory_order_acquire)) {
     (void)clock.sleep_until(clock.now_ns() + 100 * kMsNs);
@@ -283,7 +348,8 @@ void ChairTeam::save_now() {
 
 void ChairTeam::note_episodes() noexcept {
   const TeamStatus& st = team_->status();
-  const std::uint32_t n = st.done.load(std::memory_order_relaxed) + st.failed.load(std::memory_order_relaxed) +
+  const std::uint32_t n = st.done.load(std::memory_order_relaxed) +
+                          st.failed.load(std::memory_order_relaxed) +
                           st.cancelled.load(std::memory_order_relaxed);
   if (n != episodes_seen_) {
     episodes_seen_ = n;
@@ -303,8 +369,8 @@ void ChairTeam::note_episodes() noexcept {
   }
 }
 
-bool ChairTeam::plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s, std::int64_t now_ns,
-                     controller::Twist& out) noexcept {
+bool ChairTeam::plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s,
+                     std::int64_t now_ns, controller::Twist& out) noexcept {
   const bool drive = team_->plan(pose, s, now_ns, out);
   note_episodes();
   return drive;
@@ -313,16 +379,20 @@ bool ChairTeam::plan(const controller::Pose2d& pose, const hal::SensorSnapshot& 
 std::string ChairTeam::summary() const {
   const TeamCounters& c = team_->counters();
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "team: %u user commands (%u refused), %u prompts, %u replies, %u plans' legs received, %u plans "
-                "refused, %u steps without a leg, %u paths set, %u blocked cycles, %u Sentry reflex cycles\n"
-                "ChairTeam: %u missions ended, %u table saves (%u failed), %llu acl.log lines (%llu write errors), "
-                "%llu tap messages dropped",
-                c.user_commands, c.user_commands_refused, c.prompts, c.replies, c.legs_received, c.plans_refused,
-                c.steps_without_leg, c.paths_set, c.blocked_cycles, c.sentry_reflex_cycles, counters_.episodes,
-                counters_.saves, counters_.save_failures, static_cast<unsigned long long>(counters_.acl_lines),
-                static_cast<unsigned long long>(counters_.acl_write_errors),
-                static_cast<unsigned long long>(team_->bus().tap_dropped()));
+  std::snprintf(
+      buf, sizeof buf,
+      "team: %u user commands (%u refused), %u prompts, %u replies, %u plans' legs received, %u "
+      "plans "
+      "refused, %u steps without a leg, %u paths set, %u blocked cycles, %u Sentry reflex cycles\n"
+      "ChairTeam: %u missions ended, %u table saves (%u failed), %llu acl.log lines (%llu write "
+      "errors), "
+      "%llu tap messages dropped",
+      c.user_commands, c.user_commands_refused, c.prompts, c.replies, c.legs_received,
+      c.plans_refused, c.steps_without_leg, c.paths_set, c.blocked_cycles, c.sentry_reflex_cycles,
+      counters_.episodes, counters_.saves.load(), counters_.save_failures.load(),
+      static_cast<unsigned long long>(counters_.acl_lines),
+      static_cast<unsigned long long>(counters_.acl_write_errors),
+      static_cast<unsigned long long>(team_->bus().tap_dropped()));
   return buf;
 }
 

@@ -14,13 +14,15 @@ namespace nav = agents::navigational;
 namespace cas = agents::cas;
 
 namespace {
-constexpr std::string_view kNames[] = {"agenda",       "planner",      "world-modeller", "plan-sequencer",
-                                       "navigational", "manipulation", "sentry",         "person"};
+constexpr std::string_view kNames[] = {"agenda",         "planner",      "world-modeller",
+                                       "plan-sequencer", "navigational", "manipulation",
+                                       "sentry",         "person"};
 }  // namespace
 
 namespace {
 // Segments p-q and a-b cross (proper or touching).
-bool crosses(const nav::Point2& p, const nav::Point2& q, const nav::Point2& a, const nav::Point2& b) noexcept {
+bool crosses(const nav::Point2& p, const nav::Point2& q, const nav::Point2& a,
+             const nav::Point2& b) noexcept {
   auto orient = [](const nav::Point2& o, const nav::Point2& u, const nav::Point2& v) {
     return (u.x_m - o.x_m) * (v.y_m - o.y_m) - (u.y_m - o.y_m) * (v.x_m - o.x_m);
   };
@@ -52,8 +54,8 @@ double side_room(const agents::world::GridView& g, const nav::Point2& c, const n
 }
 }  // namespace
 
-void align_doors(Leg& leg, const agents::world::DoorTable& doors, const agents::world::GridView& grid,
-                 double approach_m) noexcept {
+void align_doors(Leg& leg, const agents::world::DoorTable& doors,
+                 const agents::world::GridView& grid, double approach_m) noexcept {
   std::array<nav::Point2, kLegPoints> out{};
   std::size_t n = 0;
   auto put = [&](const nav::Point2& p) {
@@ -128,9 +130,11 @@ Team::Team(agents::world::WorldModel& world, const TeamConfig& cfg) noexcept
       workspace_(new (std::nothrow) agents::planner::GridWorkspace<kMaxGridCells>()),
       field_(new (std::nothrow) std::array<float, kMaxGridCells>()),
       agenda_(port_, ids_.agenda, world.places, ids_.planner, cfg.agenda),
-      wm_(port_, ids_.wm, world, std::span<float>(field_->data(), std::min(world.grid.size(), kMaxGridCells)),
+      wm_(port_, ids_.wm, world,
+          std::span<float>(field_->data(), std::min(world.grid.size(), kMaxGridCells)),
           cfg.world_modeller),
-      planner_(port_, ids_.planner, world, workspace_->view(), ids_.wm, ids_.seq, ids_.manip, cfg.planner),
+      planner_(port_, ids_.planner, world, workspace_->view(), ids_.wm, ids_.seq, ids_.manip,
+               cfg.planner),
       seq_(port_, ids_.seq, ids_.nav, ids_.manip),
       nav_(port_, ids_.nav, ids_.wm, cfg.nav),
       manip_(port_, ids_.manip, world, manip_channel_, nullptr, cfg.manipulation),
@@ -141,7 +145,8 @@ std::unique_ptr<Team> Team::make(agents::world::WorldModel& world, const TeamCon
 }
 
 const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept {
-  if (bus_ == nullptr || workspace_ == nullptr || field_ == nullptr) return "out of memory for the team";
+  if (bus_ == nullptr || workspace_ == nullptr || field_ == nullptr)
+    return "out of memory for the team";
   if (bus_->directory().size() != 8) return "agent registration failed";
   if (!world_.grid.valid()) return "no occupancy grid";
   if (world_.grid.size() > kMaxGridCells) return "map larger than the team holds (kMaxGridCells)";
@@ -160,11 +165,13 @@ const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept
   sentry_.set_person_preferences(cfg_.person);
   for (std::size_t i = 0; i < world_.places.size(); ++i) {
     const agents::world::Place* p = world_.places.get(static_cast<std::uint8_t>(i));
-    if (p == nullptr || p->kind == agents::world::PlaceKind::kArea || p->kind == agents::world::PlaceKind::kBuilding ||
+    if (p == nullptr || p->kind == agents::world::PlaceKind::kArea ||
+        p->kind == agents::world::PlaceKind::kBuilding ||
         p->kind == agents::world::PlaceKind::kFloor) {
       continue;
     }
-    if (!nav_.add_place(p->name.view(), static_cast<std::uint16_t>(i))) break;  // the human unit's label table is full
+    if (!nav_.add_place(p->name.view(), static_cast<std::uint16_t>(i)))
+      break;  // the human unit's label table is full
   }
   return nullptr;
 }
@@ -172,8 +179,8 @@ const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept
 // ---------------------------------------------------------------------------
 // The loop lane
 
-bool Team::plan(const controller::Pose2d& /*pose*/, const hal::SensorSnapshot& s, std::int64_t now_ns,
-                controller::Twist& out) noexcept {
+bool Team::plan(const controller::Pose2d& /*pose*/, const hal::SensorSnapshot& s,
+                std::int64_t now_ns, controller::Twist& out) noexcept {
   ++counters_.cycles;
   now_ms_ = utc_ms(now_ns);
   human_in(s);
@@ -186,6 +193,9 @@ bool Team::plan(const controller::Pose2d& /*pose*/, const hal::SensorSnapshot& s
   feed_path();
   const agents::world_modeller::PoseEstimate est = wm_.pose();
   const nav::Pose2 pose{est.pose.x_m, est.pose.y_m, est.pose.theta_rad};
+  if (est.quality != agents::world_modeller::PoseQuality::kNotLocalised) {
+    status_.pose.publish(est.pose.x_m, est.pose.y_m, est.pose.theta_rad);
+  }
   const nav::NavTwist t = nav_.cycle(s, pose, sentry_.core().person_alerts(), now_ms_);
   collect_prompts();
   const agents::agenda::AgendaCounters& ac = agenda_.agenda_counters();
@@ -199,8 +209,9 @@ bool Team::plan(const controller::Pose2d& /*pose*/, const hal::SensorSnapshot& s
   return true;
 }
 
-controller::FilterVerdict Team::filter(const controller::Twist& wanted, const hal::SensorSnapshot& s,
-                                       std::int64_t now_ns, bool stopped) noexcept {
+controller::FilterVerdict Team::filter(const controller::Twist& wanted,
+                                       const hal::SensorSnapshot& s, std::int64_t now_ns,
+                                       bool stopped) noexcept {
   const agents::world_modeller::PoseEstimate est = wm_.pose();
   const agents::sentry::Pose pose{est.pose.x_m, est.pose.y_m, est.pose.theta_rad};
   const agents::sentry::Twist w{stopped ? 0.0 : wanted.v_mps, stopped ? 0.0 : wanted.omega_rad_s};
@@ -211,8 +222,14 @@ controller::FilterVerdict Team::filter(const controller::Twist& wanted, const ha
   // The laser faults the Sentry owns latch a quick stop in the controller (the
   // other fault reflexes mirror causes the SafetyMonitor latches itself; an
   // obstacle or a predicted contact is a reflex stop, not a fault).
-  constexpr std::uint32_t kLatching = agents::sentry::kReflexLaserStale | agents::sentry::kReflexLaserStuck;
-  if (verdict_.quick_stop && (verdict_.reflexes & kLatching) != 0) {
+  // Before the first scan the laser is "stale" to the Sentry (nothing moves
+  // without one), but a fault only once the limit has passed since the loop
+  // started, as the SafetyMonitor measured it.
+  constexpr std::uint32_t kLatching =
+      agents::sentry::kReflexLaserStale | agents::sentry::kReflexLaserStuck;
+  if (first_filter_ns_ < 0) first_filter_ns_ = now_ns;
+  const bool past_start_grace = now_ns - first_filter_ns_ > cfg_.sentry.laser_stale_ns;
+  if (verdict_.quick_stop && (verdict_.reflexes & kLatching) != 0 && past_start_grace) {
     f.quick_stop = true;
     f.reason = (verdict_.reflexes & agents::sentry::kReflexLaserStale) != 0 ? "Sentry: laser stale"
                                                                             : "Sentry: laser stuck";
@@ -241,7 +258,8 @@ std::string_view Team::active_skill() const noexcept {
 
 void Team::human_in(const hal::SensorSnapshot& s) noexcept {
   const hal::HumanInbox& in = s.human;
-  for (std::size_t k = 0; k < in.reply_count && k < in.replies.size(); ++k) route_reply(in.replies[k]);
+  for (std::size_t k = 0; k < in.reply_count && k < in.replies.size(); ++k)
+    route_reply(in.replies[k]);
   for (std::size_t k = 0; k < in.command_count && k < in.commands.size(); ++k) {
     ++counters_.user_commands;
     if (in.commands[k].kind == hal::hmi::UserCommandKind::kResume && seq_.blocked()) send_resume();
@@ -276,7 +294,8 @@ void Team::send_resume() noexcept {
 void Team::drain_person_inbox() noexcept {
   for (std::size_t k = 0; k < TeamBus::kDepth && bus_->receive(ids_.person, scratch_); ++k) {
     const std::string_view head = cas::head_of(scratch_.content.root());
-    const bool about_resume = head == "resume" || head == "done" || cas::head_of(scratch_.content.root().child(0)) == "resume";
+    const bool about_resume = head == "resume" || head == "done" ||
+                              cas::head_of(scratch_.content.root().child(0)) == "resume";
     if (scratch_.performative == acl::Performative::kAgree && about_resume) {
       ++counters_.resumes_agreed;
     } else if (scratch_.performative == acl::Performative::kRefuse && about_resume) {
@@ -344,7 +363,8 @@ void Team::collect_prompts() noexcept {
     queue_prompt(PromptOwner::kNavigational, p);
   }
   hal::hmi::Prompt p{};
-  for (std::size_t k = 0; k < 8 && manip_channel_.prompts.try_pop(p); ++k) queue_prompt(PromptOwner::kManipulation, p);
+  for (std::size_t k = 0; k < 8 && manip_channel_.prompts.try_pop(p); ++k)
+    queue_prompt(PromptOwner::kManipulation, p);
   for (std::size_t k = 0; k < agents::agenda::kPromptQueue && agenda_.pop_prompt(p); ++k) {
     queue_prompt(PromptOwner::kAgenda, p);
   }
@@ -377,7 +397,8 @@ void Team::feed_path() noexcept {
     ++counters_.steps_without_leg;
     return;
   }
-  if (nav_.set_planned_path(std::span<const nav::Point2>(leg->points.data(), leg->count), leg->place_pose)) {
+  if (nav_.set_planned_path(std::span<const nav::Point2>(leg->points.data(), leg->count),
+                            leg->place_pose)) {
     ++counters_.paths_set;
   }
 }
@@ -385,7 +406,9 @@ void Team::feed_path() noexcept {
 // ---------------------------------------------------------------------------
 // The planner lane
 
-void Team::step_planner(std::int64_t now_ns) noexcept { planner_.step(utc_ms(now_ns)); }
+void Team::step_planner(std::int64_t now_ns) noexcept {
+  planner_.step(utc_ms(now_ns));
+}
 
 bool Team::on_plan(const agents::planner::Plan& p) noexcept {
   outgoing_.plan = planner_.planner_counters().plans_made + 1U;

@@ -14,31 +14,47 @@ constexpr std::int64_t kNsPerUs = 1'000;
 constexpr std::uint32_t kPdoInvalid = 0x80000000u;  // COB-ID bit 31: PDO disabled
 constexpr std::uint32_t kConfigTag = 0xC0F10000u;
 
-constexpr std::int64_t ms(std::uint32_t v) { return static_cast<std::int64_t>(v) * kNsPerMs; }
-constexpr long long to_ms(std::int64_t ns) { return static_cast<long long>(ns / kNsPerMs); }
+constexpr std::int64_t ms(std::uint32_t v) {
+  return static_cast<std::int64_t>(v) * kNsPerMs;
+}
+constexpr long long to_ms(std::int64_t ns) {
+  return static_cast<long long>(ns / kNsPerMs);
+}
 
 }  // namespace
 
 const char* master_phase_name(MasterPhase p) noexcept {
   switch (p) {
-    case MasterPhase::kIdle: return "idle";
-    case MasterPhase::kConfiguring: return "configuring";
-    case MasterPhase::kConfigured: return "configured";
-    case MasterPhase::kRunning: return "running";
-    case MasterPhase::kFailed: return "failed";
+    case MasterPhase::kIdle:
+      return "idle";
+    case MasterPhase::kConfiguring:
+      return "configuring";
+    case MasterPhase::kConfigured:
+      return "configured";
+    case MasterPhase::kRunning:
+      return "running";
+    case MasterPhase::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 const char* result_name(Result r) noexcept {
   switch (r) {
-    case Result::kOk: return "ok";
-    case Result::kWrongPhase: return "wrong phase";
-    case Result::kNoTrust: return "drives not trusted";
-    case Result::kOutOfRange: return "out of range";
-    case Result::kUnknownDrive: return "unknown drive";
-    case Result::kQueueFull: return "queue full";
-    case Result::kBadConfig: return "bad configuration";
+    case Result::kOk:
+      return "ok";
+    case Result::kWrongPhase:
+      return "wrong phase";
+    case Result::kNoTrust:
+      return "drives not trusted";
+    case Result::kOutOfRange:
+      return "out of range";
+    case Result::kUnknownDrive:
+      return "unknown drive";
+    case Result::kQueueFull:
+      return "queue full";
+    case Result::kBadConfig:
+      return "bad configuration";
   }
   return "unknown";
 }
@@ -291,6 +307,7 @@ Result Master::configure(std::int64_t now_ns) noexcept {
   for (std::size_t i = 0; i < drive_count_; ++i) {
     DriveRt& d = drives_[i];
     d.config_step = 0;
+    d.config_attempts = 0;
     d.config_waiting = false;
     d.configured = false;
     d.config_failed = false;
@@ -403,8 +420,12 @@ Result Master::send_nmt(NmtCommand cmd, NodeId target) noexcept {
     NodeRt& n = nodes_[i];
     if (target != 0 && n.cfg.id != target) continue;
     switch (cmd) {
-      case NmtCommand::kStart: n.expected = NmtState::kOperational; break;
-      case NmtCommand::kStop: n.expected = NmtState::kStopped; break;
+      case NmtCommand::kStart:
+        n.expected = NmtState::kOperational;
+        break;
+      case NmtCommand::kStop:
+        n.expected = NmtState::kStopped;
+        break;
       case NmtCommand::kEnterPreOperational:
       case NmtCommand::kResetNode:
       case NmtCommand::kResetCommunication:
@@ -450,17 +471,25 @@ void Master::on_bus_off(std::int64_t now_ns) noexcept {
 
 void Master::reject(FrameError e, const CanFrame& f, const char* what, NodeRt* n) noexcept {
   switch (e) {
-    case FrameError::kWrongFormat: ++counters_.rejected_format; break;
-    case FrameError::kWrongLength: ++counters_.rejected_length; break;
-    case FrameError::kBadValue: ++counters_.rejected_value; break;
-    case FrameError::kWrongId: ++counters_.rejected_unknown_id; break;
-    case FrameError::kNone: break;
+    case FrameError::kWrongFormat:
+      ++counters_.rejected_format;
+      break;
+    case FrameError::kWrongLength:
+      ++counters_.rejected_length;
+      break;
+    case FrameError::kBadValue:
+      ++counters_.rejected_value;
+      break;
+    case FrameError::kWrongId:
+      ++counters_.rejected_unknown_id;
+      break;
+    case FrameError::kNone:
+      break;
   }
   if (n != nullptr) {
     last_reject_.format("node %u (%s) frame 0x%03X len %u: %s: %s",
-                        static_cast<unsigned>(n->cfg.id), n->cfg.name,
-                        static_cast<unsigned>(f.id), static_cast<unsigned>(f.len), what,
-                        frame_error_name(e));
+                        static_cast<unsigned>(n->cfg.id), n->cfg.name, static_cast<unsigned>(f.id),
+                        static_cast<unsigned>(f.len), what, frame_error_name(e));
   } else {
     last_reject_.format("frame 0x%03X len %u: %s: %s", static_cast<unsigned>(f.id),
                         static_cast<unsigned>(f.len), what, frame_error_name(e));
@@ -507,7 +536,8 @@ void Master::on_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
     case Function::kTime:
       ++counters_.foreign_pdos;
       return;
-    default: break;
+    default:
+      break;
   }
   NodeRt* n = find(c.node);
   if (n == nullptr) {
@@ -519,8 +549,12 @@ void Master::on_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
   }
   const bool is_drive = n->drive >= 0;
   switch (c.function) {
-    case Function::kHeartbeat: on_heartbeat(f, *n, now_ns); return;
-    case Function::kEmcy: on_emcy(f, *n, now_ns); return;
+    case Function::kHeartbeat:
+      on_heartbeat(f, *n, now_ns);
+      return;
+    case Function::kEmcy:
+      on_emcy(f, *n, now_ns);
+      return;
     case Function::kSdoTx: {
       const FrameError e = n->sdo.on_response(f, now_ns);
       if (e == FrameError::kBadValue) {
@@ -566,7 +600,8 @@ void Master::on_frame(const CanFrame& f, std::int64_t now_ns) noexcept {
     case Function::kSdoRx:  // another client's request (or our own echo): not ours to judge
       ++counters_.foreign_pdos;
       return;
-    default: return;
+    default:
+      return;
   }
 }
 
@@ -591,11 +626,9 @@ void Master::on_heartbeat(const CanFrame& f, NodeRt& n, std::int64_t now_ns) noe
   if (hb.state == NmtState::kBootUp) {
     ++n.boot_count;
     const bool unexpected = n.seen && !n.expect_boot &&
-                            (phase_ == MasterPhase::kConfigured ||
-                             phase_ == MasterPhase::kRunning);
+                            (phase_ == MasterPhase::kConfigured || phase_ == MasterPhase::kRunning);
     const bool commanded = n.seen && n.expect_boot &&
-                           (phase_ == MasterPhase::kConfigured ||
-                            phase_ == MasterPhase::kRunning);
+                           (phase_ == MasterPhase::kConfigured || phase_ == MasterPhase::kRunning);
     n.expect_boot = false;
     if (commanded && n.drive >= 0) {
       // A drive reset on request lost its configuration all the same.
@@ -751,25 +784,37 @@ void Master::run_configuration(std::int64_t now_ns) noexcept {
                        id, n.cfg.name, idx, sub, code, sdo_abort_text(res.abort_code));
             break;
           case SdoStatus::kTimeout:
-            why.format("node %u (%s) configuration failed at 0x%04X:%02X: no SDO response within "
-                       "%u ms (sent abort 0x%08lX)",
-                       id, n.cfg.name, idx, sub, static_cast<unsigned>(cfg_.drive.sdo_timeout_ms),
-                       code);
+            why.format(
+                "node %u (%s) configuration failed at 0x%04X:%02X: no SDO response within "
+                "%u ms (sent abort 0x%08lX)",
+                id, n.cfg.name, idx, sub, static_cast<unsigned>(cfg_.drive.sdo_timeout_ms), code);
             break;
           default:
-            why.format("node %u (%s) configuration failed at 0x%04X:%02X: SDO protocol error, "
-                       "sent abort 0x%08lX (%s)",
-                       id, n.cfg.name, idx, sub, code, sdo_abort_text(res.abort_code));
+            why.format(
+                "node %u (%s) configuration failed at 0x%04X:%02X: SDO protocol error, "
+                "sent abort 0x%08lX (%s)",
+                id, n.cfg.name, idx, sub, code, sdo_abort_text(res.abort_code));
             break;
         }
-      } else if (step.op == SdoOp::kUpload &&
-                 static_cast<std::int8_t>(res.value_u32() & 0xFFu) !=
-                     static_cast<std::int8_t>(step.value)) {
+      } else if (step.op == SdoOp::kUpload && static_cast<std::int8_t>(res.value_u32() & 0xFFu) !=
+                                                  static_cast<std::int8_t>(step.value)) {
         const auto got = static_cast<std::int8_t>(res.value_u32() & 0xFFu);
         const auto want = static_cast<std::int8_t>(step.value);
         why.format("node %u (%s) configuration failed: 0x%04X:%02X reads %d (%s), expected %d (%s)",
                    id, n.cfg.name, idx, sub, static_cast<int>(got), cia402::mode_name(got),
                    static_cast<int>(want), cia402::mode_name(want));
+      }
+      const bool transport = !res.ok() && res.status != SdoStatus::kServerAbort;
+      if (!why.empty() && transport && d.config_attempts + 1U < kConfigAttempts) {
+        ++d.config_attempts;
+        ++counters_.config_retries;
+        Reason again;
+        again.format("%s; configuring it again (attempt %u of %u)", why.c_str(),
+                     static_cast<unsigned>(d.config_attempts + 1U),
+                     static_cast<unsigned>(kConfigAttempts));
+        post(now_ns, n.cfg.id, EventKind::kConfigFailed, again);
+        d.config_step = 0;
+        break;
       }
       if (!why.empty()) {
         d.config_failed = true;
@@ -871,7 +916,7 @@ TickResult Master::tick(std::int64_t now_ns, FrameOutput& out) noexcept {
   supervise(now_ns);
 
   if (heartbeat_started_ && cfg_.heartbeat_period_ms != 0 && now_ns >= next_heartbeat_ns_) {
-    const NmtState s = !bootup_sent_                    ? NmtState::kBootUp
+    const NmtState s = !bootup_sent_                     ? NmtState::kBootUp
                        : phase_ == MasterPhase::kRunning ? NmtState::kOperational
                                                          : NmtState::kPreOperational;
     if (out.push(encode_heartbeat(cfg_.controller_id, s))) bootup_sent_ = true;
@@ -886,7 +931,8 @@ TickResult Master::tick(std::int64_t now_ns, FrameOutput& out) noexcept {
   }
 
   std::size_t sent = 0;
-  while (sent < nmt_count_ && out.push(encode_nmt(nmt_queue_[sent].command, nmt_queue_[sent].target))) {
+  while (sent < nmt_count_ &&
+         out.push(encode_nmt(nmt_queue_[sent].command, nmt_queue_[sent].target))) {
     ++sent;
   }
   for (std::size_t i = sent; i < nmt_count_; ++i) nmt_queue_[i - sent] = nmt_queue_[i];
@@ -920,8 +966,7 @@ TickResult Master::tick(std::int64_t now_ns, FrameOutput& out) noexcept {
       DriveRt& d = drives_[i];
       const std::uint16_t cw = d.sm.next_controlword();
       const bool may_move = trust_ && drives_enabled_ && d.sm.goal() == DriveGoal::kEnabled &&
-                            d.sm.progress() == DriveProgress::kReached &&
-                            d.sm.operation_enabled();
+                            d.sm.progress() == DriveProgress::kReached && d.sm.operation_enabled();
       d.target_units = may_move ? d.commanded_units : 0;
       const NodeId id = nodes_[d.node_slot].cfg.id;
       (void)out.push(drive_pdo::encode_rpdo1(id, {cw, d.target_units}));

@@ -1,8 +1,10 @@
 # tests/firmware/simrun: the mission runner end to end (lockstep missions,
-# determinism, one scenario per injected fault, CLI errors of `marca sim`).
+# determinism, one scenario per injected fault, CLI errors of `marca sim`),
+# and `marca chair` (the SocketCAN gateway, its CLI, the chair on an
+# in-process port with the controller in a thread).
 if(TARGET marca::sim_runner)
   marca_add_gtest(marca_sim_runner_test
-    SOURCES mission_test.cpp parts_test.cpp
+    SOURCES mission_test.cpp parts_test.cpp chair_test.cpp
     LIBS marca::sim_runner nlohmann_json::nlohmann_json)
   if(TARGET marca_sim_runner_test)
     target_compile_definitions(marca_sim_runner_test PRIVATE

@@ -17,7 +17,9 @@ using co::Result;
 
 namespace {
 
-std::string str(const co::Reason& r) { return std::string(r.c_str()); }
+std::string str(const co::Reason& r) {
+  return std::string(r.c_str());
+}
 
 // The drive answers on the next SYNC, so a command repeats for a cycle or two:
 // compare the sequence of distinct commands.
@@ -102,12 +104,13 @@ TEST(CanopenMaster, HeartbeatAndSyncProducersKeepTheirPeriods) {
   EXPECT_EQ(sync, 100);  // 10 ms period over 1 s of 10 ms ticks
   EXPECT_EQ(bus.master.counters().sync_overruns, 0u);
   ASSERT_EQ(hb.size(), 10u);  // 100 ms period: 10, 110, ..., 910 ms
-  EXPECT_EQ(hb[0], 0x00);  // boot-up first
-  EXPECT_EQ(hb[1], 0x7F);  // then pre-operational until started
+  EXPECT_EQ(hb[0], 0x00);     // boot-up first
+  EXPECT_EQ(hb[1], 0x7F);     // then pre-operational until started
   EXPECT_EQ(bus.sent.front().id, 0x77Fu);
   // The reset-communication broadcast goes out with the first tick.
   bool reset = false;
-  for (const CanFrame& f : bus.sent) reset = reset || (f.id == 0 && f.data[0] == 0x82 && f.data[1] == 0);
+  for (const CanFrame& f : bus.sent)
+    reset = reset || (f.id == 0 && f.data[0] == 0x82 && f.data[1] == 0);
   EXPECT_TRUE(reset);
 }
 
@@ -149,7 +152,8 @@ TEST(CanopenMaster, ConfiguresDrivesWithTheExactSdoSequence) {
       EXPECT_EQ(m.subindex, q.steps[i].subindex) << i;
       if (q.steps[i].op == co::SdoOp::kDownload) {
         EXPECT_EQ(m.len, q.steps[i].size) << i;
-        EXPECT_EQ(co::get_u32(m.data.data()) & (q.steps[i].size == 4 ? 0xFFFFFFFFu : (1u << (8 * q.steps[i].size)) - 1),
+        EXPECT_EQ(co::get_u32(m.data.data()) &
+                      (q.steps[i].size == 4 ? 0xFFFFFFFFu : (1u << (8 * q.steps[i].size)) - 1),
                   q.steps[i].value)
             << i;
       }
@@ -175,6 +179,8 @@ TEST(CanopenMaster, NodeThatNeverBootsFailsConfigurationAfterItsDeadline) {
   EXPECT_EQ(bus.master.start(bus.now_ns), Result::kWrongPhase);
 }
 
+// A silent drive is configured again from its first step (kConfigAttempts in
+// all) before the bring-up fails with the last attempt's reason.
 TEST(CanopenMaster, SdoTimeoutDuringConfigurationAbortsAndFails) {
   Bus bus;
   bus.drive2.answer_sdo = false;
@@ -186,12 +192,13 @@ TEST(CanopenMaster, SdoTimeoutDuringConfigurationAbortsAndFails) {
   // The abort 0x05040000 went out on 0x602.
   bool abort_sent = false;
   for (const CanFrame& f : bus.sent) {
-    abort_sent = abort_sent || (f.id == 0x602 && bytes(f) == std::array<std::uint8_t, 8>{
-                                                              0x80, 0x17, 0x10, 0x00, 0x00,
-                                                              0x00, 0x04, 0x05});
+    abort_sent = abort_sent ||
+                 (f.id == 0x602 && bytes(f) == std::array<std::uint8_t, 8>{0x80, 0x17, 0x10, 0x00,
+                                                                           0x00, 0x00, 0x04, 0x05});
   }
   EXPECT_TRUE(abort_sent);
-  EXPECT_EQ(bus.master.counters().sdo_failures, 1u);
+  EXPECT_EQ(bus.master.counters().sdo_failures, 3u);
+  EXPECT_EQ(bus.master.counters().config_retries, 2u);
 }
 
 TEST(CanopenMaster, SdoAbortNamesNodeObjectAndAbortText) {
@@ -276,7 +283,8 @@ TEST(CanopenMaster, EnableFromSwitchOnDisabledUsesShutdownFirst) {
   bus.drive1.ignore_controlword = false;
   const std::size_t mark = bus.sent.size();
   ASSERT_EQ(bus.master.enable_drives(bus.now_ns), Result::kOk);
-  ASSERT_TRUE(bus.run_until([&] { return bus.master.drive(0).state == PowerState::kOperationEnabled; }));
+  ASSERT_TRUE(
+      bus.run_until([&] { return bus.master.drive(0).state == PowerState::kOperationEnabled; }));
   const auto cws = distinct(bus.controlwords_to(1, mark));
   ASSERT_GE(cws.size(), 3u);
   EXPECT_EQ(cws[0], 0x0006);
@@ -293,7 +301,8 @@ TEST(CanopenMaster, FaultIsResetBeforeEnabling) {
   EXPECT_TRUE(bus.master.drive(1).fault);
   const std::size_t mark = bus.sent.size();
   ASSERT_EQ(bus.master.enable_drives(bus.now_ns), Result::kOk);
-  ASSERT_TRUE(bus.run_until([&] { return bus.master.drive(1).state == PowerState::kOperationEnabled; }));
+  ASSERT_TRUE(
+      bus.run_until([&] { return bus.master.drive(1).state == PowerState::kOperationEnabled; }));
   const auto cws = distinct(bus.controlwords_to(2, mark));
   ASSERT_GE(cws.size(), 5u);
   EXPECT_EQ(cws[0], 0x0000);  // low half of the reset edge
@@ -351,7 +360,8 @@ TEST(CanopenMaster, DisableStepsDownThroughSwitchedOn) {
   bus.run_ms(30);
   const std::size_t mark = bus.sent.size();
   ASSERT_EQ(bus.master.disable_drives(bus.now_ns), Result::kOk);
-  ASSERT_TRUE(bus.run_until([&] { return bus.master.drive(0).state == PowerState::kReadyToSwitchOn; }));
+  ASSERT_TRUE(
+      bus.run_until([&] { return bus.master.drive(0).state == PowerState::kReadyToSwitchOn; }));
   const auto cws = distinct(bus.controlwords_to(1, mark));
   ASSERT_GE(cws.size(), 2u);
   EXPECT_EQ(cws[0], 0x0007);  // disable operation (controlled stop)
@@ -414,7 +424,8 @@ TEST(CanopenMaster, HeartbeatLossOfADeviceIsReportedExactly) {
   EXPECT_FALSE(j.alive);
   ASSERT_TRUE(j.fault);
   // Last heartbeat at a multiple of 10 ms; detection at the first tick past 300 ms.
-  EXPECT_EQ(str(*j.fault_reason), "node 5 (joystick) heartbeat lost: none for 310 ms, limit 300 ms");
+  EXPECT_EQ(str(*j.fault_reason),
+            "node 5 (joystick) heartbeat lost: none for 310 ms, limit 300 ms");
   EXPECT_TRUE(bus.master.trust_drives());  // a device is not a drive
 }
 
@@ -507,8 +518,9 @@ TEST(CanopenMaster, BadFramesAreCountedWithReasonAndChangeNothing) {
   shortp.len = 5;
   bus.master.on_frame(shortp, bus.now_ns);
   EXPECT_EQ(bus.master.counters().rejected_length, c0.rejected_length + 1);
-  EXPECT_EQ(str(bus.master.last_reject()),
-            "node 1 (left drive) frame 0x181 len 5: TPDO1 (statusword, velocity): wrong data length");
+  EXPECT_EQ(
+      str(bus.master.last_reject()),
+      "node 1 (left drive) frame 0x181 len 5: TPDO1 (statusword, velocity): wrong data length");
 
   bus.master.on_frame(co::drive_pdo::encode_tpdo1(1, {0x0237, 900000}), bus.now_ns);
   EXPECT_EQ(bus.master.counters().rejected_value, c0.rejected_value + 1);
@@ -561,8 +573,9 @@ TEST(CanopenMaster, RepeatedBadPdosLoseTrust) {
   };
   bus.run_ms(60);
   EXPECT_FALSE(bus.master.trust_drives());
-  EXPECT_EQ(str(bus.master.trust_reason()).rfind("node 2 (right drive): 5 bad PDOs in a row, last: ", 0),
-            0u)
+  EXPECT_EQ(
+      str(bus.master.trust_reason()).rfind("node 2 (right drive): 5 bad PDOs in a row, last: ", 0),
+      0u)
       << bus.master.trust_reason().c_str();
   EXPECT_EQ(bus.drive1.controlwords.back(), 0x0002);
 }

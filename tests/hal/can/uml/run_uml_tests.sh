@@ -17,7 +17,8 @@
 #    anything left in /tmp by an earlier session). MARCA_UML_TMPDIR overrides.
 #  - con=null con0=fd:0,fd:1 with stdin from /dev/null: prints a harmless
 #    "epollctl add err fd 0" and keeps the console on our log file.
-#  - No ulimit changes were needed as root; UML needs ~256M of address space.
+#  - No ulimit changes were needed as root; UML needs ~256M of address space
+#    (MARCA_UML_MEM sets the guest RAM: the SITL tests run two processes).
 #  - uml_dir= keeps its mconsole/umid files in WORK_DIR instead of ~/.uml.
 #  - Exit codes: 77 = UML not installed (ctest SKIP), 1 = tests failed or UML
 #    did not boot (the message says which, the console log is printed).
@@ -100,6 +101,9 @@ fi
 INIT="$WORK/init.sh"
 {
   echo "#!/bin/sh"
+  # The guest's init starts with an empty environment: MARCA_SITL_* settings
+  # (e.g. MARCA_SITL_KILLS) are carried over here.
+  env | grep '^MARCA_SITL_[A-Z_]*=[0-9A-Za-z._/-]*$' | sed 's/^/export /'
   printf 'exec /bin/sh %s --inside %s %s' "'$SELF'" "'$BIN'" "'$WORK'"
   for a in "$@"; do printf " '%s'" "$a"; done
   echo
@@ -108,7 +112,7 @@ chmod +x "$INIT"
 
 t0=$(date +%s.%N)
 timeout --kill-after=10 "$TIMEOUT_S" "$UML" root=/dev/root rootfstype=hostfs rootflags=/ rw \
-  mem=256M uml_dir="$WORK/uml" init="$INIT" con=null con0=fd:0,fd:1 < /dev/null > "$WORK/console.log" 2>&1
+  mem="${MARCA_UML_MEM:-256M}" uml_dir="$WORK/uml" init="$INIT" con=null con0=fd:0,fd:1 < /dev/null > "$WORK/console.log" 2>&1
 uml_rc=$?
 t1=$(date +%s.%N)
 echo "uml: wall time $(awk "BEGIN {printf \"%.2f\", $t1 - $t0}") s (linux.uml exit $uml_rc)"

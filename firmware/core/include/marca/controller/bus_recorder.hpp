@@ -20,6 +20,8 @@
 
 namespace marca::controller {
 
+class Controller;
+
 struct RecorderCounters {
   std::uint64_t recorded{0};  // frames written to every open file
   std::uint64_t overflow{0};  // frames the ring could not take (the writer fell behind)
@@ -29,7 +31,8 @@ struct RecorderCounters {
 
 class BusRecorder final : public hal::canhal::FrameTap {
  public:
-  static constexpr std::size_t kRingDepth = 8192;  // ~80 s of nominal traffic buffered at 100 frames/s
+  static constexpr std::size_t kRingDepth =
+      8192;  // ~80 s of nominal traffic buffered at 100 frames/s
 
   BusRecorder() = default;
   ~BusRecorder() override;
@@ -44,6 +47,9 @@ class BusRecorder final : public hal::canhal::FrameTap {
   [[nodiscard]] bool recording() const noexcept { return candump_ != nullptr || pcap_ != nullptr; }
   // Starts the writer thread; it also drains hal's events (hal may be null).
   void start(hal::canhal::CanHal* hal);
+  // The controller whose latched stops and resets the writer thread also logs
+  // (set before start(); null = none).
+  void set_safety_source(Controller* c) noexcept { controller_ = c; }
   // Writes what the ring holds now, on the calling thread (no writer thread).
   std::size_t drain();
   // Drains what is left, flushes and closes the files, joins the thread.
@@ -64,6 +70,7 @@ class BusRecorder final : public hal::canhal::FrameTap {
   std::atomic<std::uint64_t> write_errors_{0};
   std::atomic<std::uint64_t> events_{0};
   std::atomic<bool> stop_{false};
+  Controller* controller_{nullptr};
   std::string interface_{"can0"};
   std::ofstream candump_file_;
   std::ofstream pcap_file_;

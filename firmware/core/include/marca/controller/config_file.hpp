@@ -28,13 +28,17 @@ struct WorldConfig {
   double start_x_m{0.0};
   double start_y_m{0.0};
   double start_theta_rad{0.0};
-  std::string where;        // "FILE:LINE:COL" of world.start, for errors found later
+  std::string where;  // "FILE:LINE:COL" of world.start, for errors found later
+  // A restart within this many seconds of the last saved pose (state_dir/last-pose,
+  // written every second while localised) starts there instead of at `start`
+  // (a watchdog restart mid-corridor); 0 = always `start`.
+  std::uint32_t resume_within_s{300};
 };
 
 // The Planner Agent's thread (mode marca): off the loop, fed over the lanes.
 struct PlannerThreadConfig {
-  int fifo_priority{0};     // 0 = normal scheduling; 1..98 SCHED_FIFO (keep it below the loop's)
-  int cpu{-1};              // -1 = not pinned
+  int fifo_priority{0};  // 0 = normal scheduling; 1..98 SCHED_FIFO (keep it below the loop's)
+  int cpu{-1};           // -1 = not pinned
   std::uint32_t period_ms{10};
 };
 
@@ -42,9 +46,9 @@ struct PlannerThreadConfig {
 enum class LearningMode : std::uint8_t { kRule, kFrozen, kOnline };
 [[nodiscard]] const char* learning_mode_name(LearningMode m) noexcept;
 struct LearningConfig {
-  LearningMode mode{LearningMode::kRule};  // rule: the paper's intuitive rule, no table
+  LearningMode mode{LearningMode::kRule};   // rule: the paper's intuitive rule, no table
   std::string state_dir{"/var/lib/marca"};  // holds nav-q-learning.a / .b (crash-safe pair)
-  std::uint32_t save_every_min{10};        // online: also saved at the end of each mission
+  std::uint32_t save_every_min{10};         // online: also saved at the end of each mission
 };
 
 // The chair's outline about the axle (the Sentry's footprint, the planner's).
@@ -72,7 +76,8 @@ struct FirmwareConfig {
 [[nodiscard]] bool parse_config(std::string_view text, std::string_view source, FirmwareConfig& out,
                                 std::string& error);
 // Also resolves world.map and world.places against the file's folder.
-[[nodiscard]] bool load_config_file(const std::string& path, FirmwareConfig& out, std::string& error);
+[[nodiscard]] bool load_config_file(const std::string& path, FirmwareConfig& out,
+                                    std::string& error);
 
 // Cross-checks that need both halves (the controller's wheel limit within the
 // drives' limit, the period against the SYNC period). Empty when consistent.

@@ -29,6 +29,7 @@
 #include "marca/rt/cycle_io.hpp"
 #include "marca/rt/executive.hpp"
 #include "marca/rt/report.hpp"
+#include "marca/rt/ring.hpp"
 #include "marca/rt/watchdog.hpp"
 
 namespace marca::controller {
@@ -51,6 +52,11 @@ struct ControllerConfig {
   DriveLimits limits{};
   SafetyConfig safety{};
   std::uint32_t failed_tolerance_cycles{3};
+  // Multiplies every task's execution-time budget (deadline supervision).
+  // 1 on the chair. A virtual machine whose kernel runs processes under
+  // ptrace (user-mode Linux, the SITL tests) needs more: its timing report
+  // still shows the real times against the scaled budgets.
+  std::uint32_t budget_scale{1};
   // Null when valid, else what is wrong.
   [[nodiscard]] const char* validate() const noexcept;
 };
@@ -74,12 +80,21 @@ class HalCycleIo final : public rt::CycleIo {
   hal::Hal& hal_;
 };
 
+// A latched stop or an accepted reset, for a thread off the loop to log
+// (Controller::poll_safety_event); the loop never waits for it.
+struct SafetyEvent {
+  std::int64_t time_ns{0};
+  bool latched{true};              // false: a reset was accepted
+  std::array<char, 160> reason{};  // the SafetyMonitor's reason at the time
+};
+
 struct DriveCounters {
-  std::uint64_t planner_cycles{0};   // cycles the planner commanded
-  std::uint64_t joystick_cycles{0};  // cycles the joystick commanded (deflected beyond the deadzone)
-  std::uint64_t held_cycles{0};      // deadman released: held at zero
-  std::uint64_t stopped_cycles{0};   // quick stop commanded
-  std::uint64_t reflex_cycles{0};    // the agents' filter (the Sentry) zeroed the command at once
+  std::uint64_t planner_cycles{0};  // cycles the planner commanded
+  std::uint64_t joystick_cycles{
+      0};                           // cycles the joystick commanded (deflected beyond the deadzone)
+  std::uint64_t held_cycles{0};     // deadman released: held at zero
+  std::uint64_t stopped_cycles{0};  // quick stop commanded
+  std::uint64_t reflex_cycles{0};   // the agents' filter (the Sentry) zeroed the command at once
 };
 
 class Controller {
@@ -130,6 +145,14 @@ class Controller {
   [[nodiscard]] const DriveCounters& drive_counters() const noexcept { return drive_counters_; }
   [[nodiscard]] const ControllerConfig& config() const noexcept { return cfg_; }
   [[nodiscard]] std::string_view reason() const noexcept { return {reason_.data()}; }
+  // One consumer thread: the next latch or reset since the last call. A full
+  // ring drops the newest and counts it (safety_events_dropped()).
+  [[nodiscard]] bool poll_safety_event(SafetyEvent& out) noexcept {
+    return safety_events_.try_pop(out);
+  }
+  [[nodiscard]] std::uint64_t safety_events_dropped() const noexcept {
+    return safety_events_dropped_.load(std::memory_order_relaxed);
+  }
 
  private:
   class NoWatchdog final : public rt::Watchdog {
@@ -162,6 +185,11 @@ class Controller {
   std::atomic<bool> reset_flag_{false};
   std::atomic<bool> stop_flag_{false};
   std::array<char, 256> reason_{};
+  void note_safety_events(std::int64_t now_ns) noexcept;
+  std::uint64_t stops_seen_{0};
+  std::uint64_t resets_seen_{0};
+  rt::Ring<SafetyEvent, 16> safety_events_{};
+  std::atomic<std::uint64_t> safety_events_dropped_{0};
   Exec exec_;  // last: its table points at the members above
 };
 

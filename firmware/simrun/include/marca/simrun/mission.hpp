@@ -47,8 +47,8 @@ struct MissionOptions {
   std::string pcap_path;
   std::string candump_path;
   bool quiet{false};
-  bool plot{true};                      // render trajectory.png with gnuplot when it is there
-  double trajectory_period_s{0.1};      // one trajectory.csv row per this much simulated time
+  bool plot{true};                  // render trajectory.png with gnuplot when it is there
+  double trajectory_period_s{0.1};  // one trajectory.csv row per this much simulated time
   // After a latched stop, the simulated person presses "confirm" (a reset
   // request) once the chair has stood still this long; 0 = never.
   double auto_reset_after_s{2.0};
@@ -81,11 +81,11 @@ struct FaultRecord {
   double duration_s{0.0};
   std::string kind;
   std::string target;
-  bool stopped{false};          // the controller latched a stop (or the drives stopped on their own)
-  double reaction_s{-1.0};      // from the fault to the stop; -1 = none
-  double standstill_s{-1.0};    // from the fault to |v| < 0.02 m/s; -1 = never
-  std::string reaction;         // the controller's stop reason, or the drives' own reaction
-  std::string drive_states;     // the drives' CiA 402 states at standstill (as the emulators see them)
+  bool stopped{false};        // the controller latched a stop (or the drives stopped on their own)
+  double reaction_s{-1.0};    // from the fault to the stop; -1 = none
+  double standstill_s{-1.0};  // from the fault to |v| < 0.02 m/s; -1 = never
+  std::string reaction;       // the controller's stop reason, or the drives' own reaction
+  std::string drive_states;  // the drives' CiA 402 states at standstill (as the emulators see them)
 };
 
 struct CollisionRecord {
@@ -99,10 +99,11 @@ struct CollisionRecord {
 struct MissionSummary {
   std::string scenario;
   std::string goal;
-  std::string mode;  // "lockstep" | "realtime"
+  std::string mode;  // "lockstep" | "realtime" | "chair"
   std::uint64_t seed{0};
   bool arrived{false};
-  std::string stop_reason;  // "arrived" | "duration" | "safety stop: ..." | "controller start failed: ..."
+  std::string
+      stop_reason;  // "arrived" | "duration" | "safety stop: ..." | "controller start failed: ..."
   std::uint64_t collisions{0};
   std::vector<CollisionRecord> collision_events;
   double sim_time_s{0.0};
@@ -112,13 +113,15 @@ struct MissionSummary {
   double path_length_m{0.0};  // the runner's grid path
   std::uint64_t human_interventions{0};
   std::vector<std::pair<std::string, double>> skill_time_s;
-  double total_reward{0.0};          // sum of the Navigational reward over the decision steps
-  double learner_reward{0.0};        // sum of what its selector was given (MissionOptions::nav_learner_reward)
+  double total_reward{0.0};  // sum of the Navigational reward over the decision steps
+  double learner_reward{
+      0.0};  // sum of what its selector was given (MissionOptions::nav_learner_reward)
   // The way to the goal left at the end (0 when arrived): the shortest path
   // on the map's grid from the final pose, else the straight line.
   double remaining_route_m{0.0};
-  std::uint64_t decisions{0};        // Smart Selector decisions (decision steps)
-  std::vector<std::pair<std::string, std::uint64_t>> unit_choices;  // per skill unit: decisions that picked it
+  std::uint64_t decisions{0};  // Smart Selector decisions (decision steps)
+  std::vector<std::pair<std::string, std::uint64_t>>
+      unit_choices;  // per skill unit: decisions that picked it
   std::vector<FaultRecord> faults;
   bool agents_healthy{true};  // no agent overflowed a bounded table (CasAgent::healthy)
   // At the end of the run, over every agent: SKB facts about a task's actions
@@ -139,6 +142,8 @@ struct MissionSummary {
   double battery_soc_pct{0.0};
   std::string timing_text;  // the executive's timing report (real-time mode)
   std::string timing_json;
+  std::string chair_json;  // `marca chair`: its interface, mission start, controller heartbeat (a
+                           // JSON object)
 };
 
 struct MissionResult {

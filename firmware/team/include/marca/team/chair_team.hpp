@@ -46,18 +46,20 @@ struct ChairShape {
 // marca-fw and the simulator host build it here, so they cannot disagree.
 // `laser_stale_ms` is the one limit for a stale laser (the Sentry owns the
 // check; the configuration's safety.laser_stale_ms).
-[[nodiscard]] TeamConfig make_team_config(const ChairShape& chair, const agents::world::WorldModel& world,
+[[nodiscard]] TeamConfig make_team_config(const ChairShape& chair,
+                                          const agents::world::WorldModel& world,
                                           std::uint32_t laser_stale_ms);
 
 // Empty when a map of width x height cells fits the team, else the numbers:
 // "map 1006 x 1674 = 1.68 M cells; this build holds 0.52 M (kMaxGridCells)".
 [[nodiscard]] std::string capacity_error(std::uint32_t width, std::uint32_t height);
 
+// Each counter has one writing thread; the saver's two may be read while it runs.
 struct ChairTeamCounters {
-  std::uint32_t episodes{0};        // missions that ended (done, failed or cancelled)
-  std::uint32_t saves{0};
-  std::uint32_t save_failures{0};
-  std::uint64_t acl_lines{0};
+  std::uint32_t episodes{0};            // loop: missions that ended (done, failed or cancelled)
+  std::atomic<std::uint32_t> saves{0};  // saver (and stop_threads)
+  std::atomic<std::uint32_t> save_failures{0};
+  std::uint64_t acl_lines{0};  // log thread; read after stop_threads()
   std::uint64_t acl_write_errors{0};
 };
 
@@ -71,11 +73,13 @@ class ChairTeam final : public controller::MotionPlanner {
   // size against the team, the start place or pose, the learnt table. Null
   // with `error` set when the team cannot start (marca-fw exits 2).
   [[nodiscard]] static std::unique_ptr<ChairTeam> load(const controller::FirmwareConfig& cfg,
-                                                       std::int64_t utc_offset_ms, std::string& error);
+                                                       std::int64_t utc_offset_ms,
+                                                       std::string& error);
 
   // After the controller started: the planner, log and saver threads.
   // acl_log empty = no log. False (and error) when a file cannot be opened.
-  [[nodiscard]] bool start_threads(const std::string& acl_log, std::int64_t t0_ns, std::string& error);
+  [[nodiscard]] bool start_threads(const std::string& acl_log, std::int64_t t0_ns,
+                                   std::string& error);
   // After the loop stopped: joins them; online learning saves once more.
   void stop_threads();
 
@@ -83,24 +87,35 @@ class ChairTeam final : public controller::MotionPlanner {
   [[nodiscard]] const std::string& banner() const noexcept { return banner_; }
   [[nodiscard]] std::string summary() const;
   [[nodiscard]] Team& team() noexcept { return *team_; }
+  // Any thread: save the learnt table soon (learning online). The loop copies
+  // it into the shadow at its next cycle; the saver thread writes it.
+  void request_save() noexcept { snapshot_wanted_.store(learning_, std::memory_order_release); }
+  // The loop has copied a table the saver has not written yet.
+  [[nodiscard]] bool save_pending() const noexcept {
+    return snapshot_ready_.load(std::memory_order_acquire);
+  }
+  [[nodiscard]] bool learning_online() const noexcept { return learning_; }
   [[nodiscard]] const ChairTeamCounters& counters() const noexcept { return counters_; }
 
   // ---- controller::MotionPlanner (the loop thread)
-  [[nodiscard]] bool plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s, std::int64_t now_ns,
-                          controller::Twist& out) noexcept override;
-  [[nodiscard]] controller::FilterVerdict filter(const controller::Twist& wanted, const hal::SensorSnapshot& s,
-                                                 std::int64_t now_ns, bool stopped) noexcept override {
+  [[nodiscard]] bool plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s,
+                          std::int64_t now_ns, controller::Twist& out) noexcept override;
+  [[nodiscard]] controller::FilterVerdict filter(const controller::Twist& wanted,
+                                                 const hal::SensorSnapshot& s, std::int64_t now_ns,
+                                                 bool stopped) noexcept override {
     return team_->filter(wanted, s, now_ns, stopped);
   }
   void emit(hal::ActuatorCommand& cmd) noexcept override { team_->emit(cmd); }
-  [[nodiscard]] bool owns_laser_checks() const noexcept override { return team_->owns_laser_checks(); }
+  [[nodiscard]] bool owns_laser_checks() const noexcept override {
+    return team_->owns_laser_checks();
+  }
 
  private:
   ChairTeam() = default;
   void planner_main();
   void log_main();
   void saver_main();
-  void save_now();  // saver thread: shadow -> state_dir
+  void save_now();                // saver thread: shadow -> state_dir
   void note_episodes() noexcept;  // loop thread
 
   controller::FirmwareConfig cfg_{};
@@ -112,6 +127,8 @@ class ChairTeam final : public controller::MotionPlanner {
   std::unique_ptr<agents::learning::LearnerSlot> shadow_;
   bool learning_{false};
   std::string table_path_;
+  std::string pose_path_;  // state_dir/last-pose; empty when the folder is not writable
+  void save_pose(std::uint32_t& seen) noexcept;  // log thread
   std::string banner_;
 
   std::atomic<bool> stop_{false};

@@ -72,23 +72,26 @@ enum class PromptOwner : std::uint8_t { kNone, kNavigational, kManipulation, kAg
 struct TeamCounters {
   std::uint64_t cycles{0};
   std::uint32_t user_commands{0};
-  std::uint32_t user_commands_refused{0};  // the Agenda said unknown place / queue full / nothing to do
+  std::uint32_t user_commands_refused{
+      0};  // the Agenda said unknown place / queue full / nothing to do
   std::uint32_t replies{0};
-  std::uint32_t replies_unmatched{0};      // no prompt of ours had that wire seq (stale or foreign)
+  std::uint32_t replies_unmatched{0};  // no prompt of ours had that wire seq (stale or foreign)
   std::uint32_t prompts{0};
-  std::uint32_t prompts_dropped{0};        // more prompts in one cycle than a command carries
-  std::uint32_t bad_prompt_frames{0};      // a unit produced a frame the codec refused
-  std::uint32_t legs_received{0};          // grid legs handed over by the planner lane
-  std::uint32_t plans_refused{0};          // plan ring full: the Planner failed that task (never a plan without legs)
-  std::uint32_t steps_without_leg{0};      // a go-to step started with no grid leg (a world without a grid)
+  std::uint32_t prompts_dropped{0};    // more prompts in one cycle than a command carries
+  std::uint32_t bad_prompt_frames{0};  // a unit produced a frame the codec refused
+  std::uint32_t legs_received{0};      // grid legs handed over by the planner lane
+  std::uint32_t plans_refused{
+      0};  // plan ring full: the Planner failed that task (never a plan without legs)
+  std::uint32_t steps_without_leg{
+      0};  // a go-to step started with no grid leg (a world without a grid)
   std::uint32_t paths_set{0};
   std::uint32_t sentry_reflex_cycles{0};
-  std::uint32_t blocked_cycles{0};         // the Plan Sequencer held the chair
-  std::uint32_t resumes_sent{0};           // the person's resume, as request (resume) to the Plan Sequencer
+  std::uint32_t blocked_cycles{0};  // the Plan Sequencer held the chair
+  std::uint32_t resumes_sent{0};  // the person's resume, as request (resume) to the Plan Sequencer
   std::uint32_t resumes_agreed{0};
   std::uint32_t resumes_refused{0};
   std::uint32_t resume_send_failed{0};
-  std::uint32_t person_inbox_other{0};     // anything else addressed to the person (counted, dropped)
+  std::uint32_t person_inbox_other{0};  // anything else addressed to the person (counted, dropped)
 };
 
 // A planner leg handed from lane 1 to lane 0: the go-to's destination label and
@@ -96,7 +99,8 @@ struct TeamCounters {
 inline constexpr std::size_t kLegPoints = 2 * agents::planner::kMaxWaypoints + 8;
 struct Leg {
   agents::world::Name place;
-  agents::navigational::Point2 place_pose{};  // the go-to's pose; the leg may end short of it (transit)
+  agents::navigational::Point2
+      place_pose{};  // the go-to's pose; the leg may end short of it (transit)
   std::array<agents::navigational::Point2, kLegPoints> points{};
   std::uint8_t count{0};
 };
@@ -106,8 +110,8 @@ struct Leg {
 // replaced by one that meets the doorway square on: `approach_m` before the
 // door's centre along its normal, the centre, `approach_m` after. Points past
 // the leg's capacity are dropped (the tracker then cuts that corner).
-void align_doors(Leg& leg, const agents::world::DoorTable& doors, const agents::world::GridView& grid,
-                 double approach_m) noexcept;
+void align_doors(Leg& leg, const agents::world::DoorTable& doors,
+                 const agents::world::GridView& grid, double approach_m) noexcept;
 
 // Every grid leg of one plan, handed from the planner lane to the loop lane as
 // one object (PlanSink): a step of the plan never starts before its leg is there.
@@ -117,13 +121,53 @@ struct PlanLegs {
   std::size_t count{0};
 };
 
+// The chair's last localised pose, published by the loop for other threads
+// (a seqlock: the loop is the only writer; a reader retries a torn read).
+class PublishedPose {
+ public:
+  void publish(double x_m, double y_m, double theta_rad) noexcept {
+    const std::uint32_t s = seq_.load(std::memory_order_relaxed);
+    seq_.store(s + 1U, std::memory_order_relaxed);  // odd: being written
+    std::atomic_thread_fence(std::memory_order_release);
+    x_.store(x_m, std::memory_order_relaxed);
+    y_.store(y_m, std::memory_order_relaxed);
+    th_.store(theta_rad, std::memory_order_relaxed);
+    seq_.store(s + 2U, std::memory_order_release);
+  }
+  // False when nothing was published yet or the writer kept overlapping (bounded).
+  [[nodiscard]] bool read(double& x_m, double& y_m, double& theta_rad,
+                          std::uint32_t& seq) const noexcept {
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      const std::uint32_t s0 = seq_.load(std::memory_order_acquire);
+      if (s0 == 0U) return false;
+      if ((s0 & 1U) != 0U) continue;
+      x_m = x_.load(std::memory_order_relaxed);
+      y_m = y_.load(std::memory_order_relaxed);
+      theta_rad = th_.load(std::memory_order_relaxed);
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) == s0) {
+        seq = s0;
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::atomic<std::uint32_t> seq_{0};
+  std::atomic<double> x_{0.0};
+  std::atomic<double> y_{0.0};
+  std::atomic<double> th_{0.0};
+};
+
 // What other threads may read while the loop runs (published each cycle).
 struct TeamStatus {
-  std::atomic<std::uint32_t> done{0};       // the Agenda's goals achieved
+  std::atomic<std::uint32_t> done{0};  // the Agenda's goals achieved
   std::atomic<std::uint32_t> failed{0};
   std::atomic<std::uint32_t> cancelled{0};
-  std::atomic<bool> driving{false};         // a navigation skill unit runs
-  std::atomic<bool> blocked{false};         // the Plan Sequencer holds the chair
+  std::atomic<bool> driving{false};  // a navigation skill unit runs
+  std::atomic<bool> blocked{false};  // the Plan Sequencer holds the chair
+  PublishedPose pose;                // the World Modeller's estimate, while localised
 };
 
 class Team final : public controller::MotionPlanner, private agents::planner::PlanSink {
@@ -136,7 +180,8 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
   ~Team() override = default;
 
   // The team is too large for a stack: one heap allocation at set-up.
-  [[nodiscard]] static std::unique_ptr<Team> make(agents::world::WorldModel& world, const TeamConfig& cfg);
+  [[nodiscard]] static std::unique_ptr<Team> make(agents::world::WorldModel& world,
+                                                  const TeamConfig& cfg);
 
   // Set-up: grid inflation, localiser field, capabilities, labels. Null when
   // ready, else what is wrong (static text). `start` is the chair's pose in the
@@ -144,10 +189,11 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
   [[nodiscard]] const char* configure(const agents::world_modeller::Pose2& start) noexcept;
 
   // ---- controller::MotionPlanner (the loop lane)
-  [[nodiscard]] bool plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s, std::int64_t now_ns,
-                          controller::Twist& out) noexcept override;
-  [[nodiscard]] controller::FilterVerdict filter(const controller::Twist& wanted, const hal::SensorSnapshot& s,
-                                                 std::int64_t now_ns, bool stopped) noexcept override;
+  [[nodiscard]] bool plan(const controller::Pose2d& pose, const hal::SensorSnapshot& s,
+                          std::int64_t now_ns, controller::Twist& out) noexcept override;
+  [[nodiscard]] controller::FilterVerdict filter(const controller::Twist& wanted,
+                                                 const hal::SensorSnapshot& s, std::int64_t now_ns,
+                                                 bool stopped) noexcept override;
   void emit(hal::ActuatorCommand& cmd) noexcept override;
   // The Sentry judges the laser (stale, stuck) with TeamConfig::sentry's
   // limits; the SafetyMonitor leaves those checks to it.
@@ -157,19 +203,25 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
   void step_planner(std::int64_t now_ns) noexcept;
 
   // ---- a person at the keyboard / a voice front end (loop lane)
-  agents::agenda::CommandResult user_go_to(std::string_view label) noexcept { return agenda_.user_go_to(label); }
+  agents::agenda::CommandResult user_go_to(std::string_view label) noexcept {
+    return agenda_.user_go_to(label);
+  }
 
   // ---- inspection (same lane as the agent inspected)
   [[nodiscard]] TeamBus& bus() noexcept { return *bus_; }
   [[nodiscard]] const TeamBus& bus() const noexcept { return *bus_; }
   [[nodiscard]] agents::agenda::AgendaAgent& agenda() noexcept { return agenda_; }
-  [[nodiscard]] agents::world_modeller::WorldModellerAgent& world_modeller() noexcept { return wm_; }
+  [[nodiscard]] agents::world_modeller::WorldModellerAgent& world_modeller() noexcept {
+    return wm_;
+  }
   [[nodiscard]] agents::planner::PlannerAgent& planner() noexcept { return planner_; }
   [[nodiscard]] agents::plan_sequencer::PlanSequencer& sequencer() noexcept { return seq_; }
   [[nodiscard]] agents::navigational::NavigationalAgent& navigational() noexcept { return nav_; }
   [[nodiscard]] agents::manipulation::ManipulationAgent& manipulation() noexcept { return manip_; }
   [[nodiscard]] agents::sentry::SentryAgent& sentry() noexcept { return sentry_; }
-  [[nodiscard]] const agents::sentry::SentryVerdict& last_verdict() const noexcept { return verdict_; }
+  [[nodiscard]] const agents::sentry::SentryVerdict& last_verdict() const noexcept {
+    return verdict_;
+  }
   [[nodiscard]] const TeamCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const TeamStatus& status() const noexcept { return status_; }
   // Every agent, for hosts that walk them (logging SKB changes, the tests'
@@ -245,6 +297,7 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
   acl::AclMessage scratch_{};  // the person's messages (no 1.8 KiB stack copies)
 
   agents::sentry::SentryVerdict verdict_{};
+  std::int64_t first_filter_ns_{-1};  // the loop's first filter() (the laser's start-up grace)
   std::int64_t now_ms_{0};
   TeamCounters counters_{};
   TeamStatus status_{};

@@ -62,10 +62,10 @@ struct MasterConfig {
   std::array<NodeConfig, kMaxNodes> nodes{};
   std::size_t node_count{0};
   NodeId controller_id{127};
-  std::uint32_t sync_period_us{10'000};        // 0 = no SYNC (RPDOs then go out every tick)
-  std::uint32_t heartbeat_period_ms{100};      // our producer heartbeat, 0 = off
-  bool reset_nodes_on_configure{true};         // NMT reset communication so every node boots
-  std::uint8_t bad_frame_limit{5};             // consecutive bad PDOs from a drive = no trust (>= 1)
+  std::uint32_t sync_period_us{10'000};    // 0 = no SYNC (RPDOs then go out every tick)
+  std::uint32_t heartbeat_period_ms{100};  // our producer heartbeat, 0 = off
+  bool reset_nodes_on_configure{true};     // NMT reset communication so every node boots
+  std::uint8_t bad_frame_limit{5};         // consecutive bad PDOs from a drive = no trust (>= 1)
   DriveSettings drive{};
 
   // The default bus: 1 left drive, 2 right drive, 3 laser, 4 BMS, 5 joystick, us at 127.
@@ -90,6 +90,13 @@ struct ConfigSequence {
 [[nodiscard]] ConfigSequence drive_config_sequence(const DriveSettings& s, NodeId node,
                                                    NodeId controller) noexcept;
 
+// A drive whose configuration SDO exchange fails for a transport reason (no
+// response, a malformed or out-of-sequence answer: a frame lost or a node that
+// rebooted mid-transfer) is configured again from its first step, this many
+// times in all, before the bring-up fails. A server abort or a wrong value
+// read back is the drive saying no: never retried.
+inline constexpr std::uint8_t kConfigAttempts = 3;
+
 enum class MasterPhase : std::uint8_t {
   kIdle,         // constructed, nothing sent
   kConfiguring,  // waiting for boot-ups, configuring drives by SDO
@@ -101,9 +108,9 @@ enum class MasterPhase : std::uint8_t {
 
 enum class Result : std::uint8_t {
   kOk,
-  kWrongPhase,   // e.g. start() before configured
-  kNoTrust,      // enable refused while trust is lost
-  kOutOfRange,   // velocity beyond max_velocity_rad_s or not finite
+  kWrongPhase,  // e.g. start() before configured
+  kNoTrust,     // enable refused while trust is lost
+  kOutOfRange,  // velocity beyond max_velocity_rad_s or not finite
   kUnknownDrive,
   kQueueFull,
   kBadConfig,
@@ -135,11 +142,11 @@ struct NodeView {
   NodeId id{0};
   const char* name{""};
   NodeRole role{NodeRole::kDevice};
-  bool seen{false};    // any heartbeat/boot-up since configure()
-  bool alive{false};   // seen and heartbeat within the limit
+  bool seen{false};   // any heartbeat/boot-up since configure()
+  bool alive{false};  // seen and heartbeat within the limit
   std::uint8_t nmt_state{0};
   std::uint32_t boot_count{0};
-  bool fault{false};   // latched: boot timeout, heartbeat loss, unexpected state/reboot
+  bool fault{false};  // latched: boot timeout, heartbeat loss, unexpected state/reboot
   const Reason* fault_reason{nullptr};
   std::uint32_t emcy_count{0};
   bool emcy_active{false};  // last EMCY was not an error reset
@@ -157,12 +164,12 @@ struct DriveView {
   double velocity_rad_s{0.0};
   std::int32_t position_units{0};
   double position_rad{0.0};
-  double commanded_rad_s{0.0};     // what the caller asked
-  std::int32_t target_units{0};    // what went out in the last RPDO1
-  bool fault{false};               // statusword fault bit
-  bool warning{false};             // statusword warning bit
+  double commanded_rad_s{0.0};   // what the caller asked
+  std::int32_t target_units{0};  // what went out in the last RPDO1
+  bool fault{false};             // statusword fault bit
+  bool warning{false};           // statusword warning bit
   bool configured{false};
-  bool alive{false};               // heartbeat alive and TPDO1 fresh (when running)
+  bool alive{false};  // heartbeat alive and TPDO1 fresh (when running)
   const EmcyText* last_emcy{nullptr};
   const Reason* failure{nullptr};  // last CiA 402 failure (kept until the next enable), or empty
 };
@@ -185,6 +192,8 @@ struct MasterCounters {
   std::uint32_t sync_overruns{0};  // tick came later than one period
   std::uint32_t output_full{0};    // frames that did not fit the output this tick
   std::uint32_t sdo_failures{0};
+  std::uint32_t config_retries{
+      0};  // configuration sequences started again after a transport failure
   std::uint32_t events_dropped{0};
 };
 
@@ -259,6 +268,7 @@ class Master {
     std::size_t node_slot{0};
     Drive402 sm{};
     std::size_t config_step{0};
+    std::uint8_t config_attempts{0};  // configuration sequences started (kConfigAttempts at most)
     bool config_waiting{false};
     bool configured{false};
     bool config_failed{false};
