@@ -223,12 +223,15 @@ controller::FilterVerdict Team::filter(const controller::Twist& wanted,
   // other fault reflexes mirror causes the SafetyMonitor latches itself; an
   // obstacle or a predicted contact is a reflex stop, not a fault).
   // Before the first scan the laser is "stale" to the Sentry (nothing moves
-  // without one), but a fault only once the limit has passed since the loop
-  // started, as the SafetyMonitor measured it.
+  // without one: a reflex stop), but a fault only once it has delivered scans
+  // and stopped, or never delivered one within kFirstScanLimitNs of the loop's
+  // start (a laser that booted but does not scan).
   constexpr std::uint32_t kLatching =
       agents::sentry::kReflexLaserStale | agents::sentry::kReflexLaserStuck;
+  constexpr std::int64_t kFirstScanLimitNs = 2'000'000'000;
   if (first_filter_ns_ < 0) first_filter_ns_ = now_ns;
-  const bool past_start_grace = now_ns - first_filter_ns_ > cfg_.sentry.laser_stale_ns;
+  if (s.laser.stamp_ns != 0) seen_scan_ = true;
+  const bool past_start_grace = seen_scan_ || now_ns - first_filter_ns_ > kFirstScanLimitNs;
   if (verdict_.quick_stop && (verdict_.reflexes & kLatching) != 0 && past_start_grace) {
     f.quick_stop = true;
     f.reason = (verdict_.reflexes & agents::sentry::kReflexLaserStale) != 0 ? "Sentry: laser stale"

@@ -270,4 +270,44 @@ TEST(ChairTeam, TheLogThreadKeepsTheLocalisedPoseInTheStateFolder) {
   EXPECT_NEAR(x, 8.0, 0.3);
   EXPECT_NEAR(y, 8.0, 0.3);
 }
+
+// The Sentry owns the laser checks in mode marca: before the first scan the
+// chair is held (a reflex stop) but nothing latches until 2 s pass without
+// one; once scans came, a stale laser latches after the configured limit.
+TEST(ChairTeam, TheSentrysLaserLatchWaitsForTheFirstScanAndThenTheStaleLimit) {
+  std::string error;
+  auto ct = marca::team::ChairTeam::load(lab_config(), 0, error);
+  ASSERT_NE(ct, nullptr) << error;
+  EXPECT_TRUE(ct->owns_laser_checks());
+  marca::hal::SensorSnapshot none = standing_at_the_start(0, 0);
+  none.laser.stamp_ns = 0;  // no scan yet
+  none.laser.seq = 0;
+  const marca::controller::Twist ahead{0.5, 0.0};
+  std::int64_t now = 0;
+  for (; now < 1'900'000'000; now += 10'000'000) {
+    const marca::controller::FilterVerdict v = ct->filter(ahead, none, now, false);
+    ASSERT_TRUE(v.reflex_stop) << "moving without a scan at " << now;
+    ASSERT_FALSE(v.quick_stop) << "latched before the first-scan limit, at " << now;
+  }
+  bool latched = false;
+  for (; now < 2'200'000'000 && !latched; now += 10'000'000) latched = ct->filter(ahead, none, now, false).quick_stop;
+  EXPECT_TRUE(latched) << "a laser that never scans must latch after 2 s";
+  // A fresh team: scans arrive, then stop.
+  auto ct2 = marca::team::ChairTeam::load(lab_config(), 0, error);
+  ASSERT_NE(ct2, nullptr) << error;
+  now = 0;
+  for (int i = 0; i < 50; ++i, now += 10'000'000) {
+    (void)ct2->filter(ahead, standing_at_the_start(static_cast<std::uint32_t>(i / 10 + 1), now - now % 100'000'000),
+                      now, false);
+  }
+  const marca::hal::SensorSnapshot last = standing_at_the_start(5, now - now % 100'000'000);
+  const std::int64_t last_scan_ns = 400'000'000;  // when scan 5, the last new one, came (cycle 40)
+  std::int64_t latched_at = -1;
+  for (; now < last_scan_ns + 600'000'000 && latched_at < 0; now += 10'000'000) {
+    if (ct2->filter(ahead, last, now, false).quick_stop) latched_at = now;
+  }
+  ASSERT_GE(latched_at, 0) << "a laser that stopped scanning must latch";
+  EXPECT_GE(latched_at - last_scan_ns, 300'000'000);  // safety.laser_stale_ms
+  EXPECT_LE(latched_at - last_scan_ns, 400'000'000);
+}
 }  // namespace

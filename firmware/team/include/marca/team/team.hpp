@@ -298,6 +298,7 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
 
   agents::sentry::SentryVerdict verdict_{};
   std::int64_t first_filter_ns_{-1};  // the loop's first filter() (the laser's start-up grace)
+  bool seen_scan_{false};  // the laser has delivered a scan since start
   std::int64_t now_ms_{0};
   TeamCounters counters_{};
   TeamStatus status_{};
