@@ -34,6 +34,9 @@ controller:
   # at p99 there (the timing report shows the real figures against these
   # budgets). Never on the chair: there the budgets are the ones in controller.hpp.
   budget_scale: 10
+  # A stalled guest overruns several cycles in a row; 30 cycles (300 ms) is
+  # what the drives allow our heartbeat anyway. On the chair: 3.
+  failed_tolerance_cycles: 30
 
 laser:
   profile: classic            # vcan0 in the SITL tests is a classic CAN bus

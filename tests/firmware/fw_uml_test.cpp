@@ -177,7 +177,7 @@ TEST(MarcaFwUml, SigtermQuickStopsDisablesAndExitsZero) {
   bridge.start();
   const std::string w = work_dir();
   const Child c = spawn("--iface vcan1", w + "/fw_sigterm.log");
-  ASSERT_TRUE(wait_for_text(c.log, "SIGTERM or SIGINT stops", 30)) << slurp(c.log);
+  ASSERT_TRUE(wait_for_text(c.log, "SIGTERM, SIGINT or SIGHUP stops", 30)) << slurp(c.log);
   // UML runs everything slowly and in bursts (cycles of hundreds of ms), so
   // whether the drives were enabled by now is not asserted: only what SIGTERM does.
   bridge.bench.joystick.state.y = 0.5f;

@@ -19,4 +19,6 @@ set_property(GLOBAL APPEND PROPERTY MARCA_TEST_TARGETS test_sitl_uml)
 add_test(NAME SitlUml
   COMMAND env MARCA_UML_MEM=1024M MARCA_SITL_KILLS=10 sh ${CMAKE_SOURCE_DIR}/tests/hal/can/uml/run_uml_tests.sh
           $<TARGET_FILE:test_sitl_uml> ${CMAKE_CURRENT_BINARY_DIR}/uml_work 1500)
-set_tests_properties(SitlUml PROPERTIES TIMEOUT 1600 SKIP_RETURN_CODE 77 LABELS "uml;sitl")
+# Alone: a second user-mode Linux or a heavy test beside it stalls the one-CPU
+# guest's real-time processes for whole cycles.
+set_tests_properties(SitlUml PROPERTIES TIMEOUT 1600 SKIP_RETURN_CODE 77 LABELS "uml;sitl" RUN_SERIAL TRUE)

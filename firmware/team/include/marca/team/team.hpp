@@ -125,26 +125,26 @@ struct PlanLegs {
 // (a seqlock: the loop is the only writer; a reader retries a torn read).
 class PublishedPose {
  public:
+  // The field stores are release and the loads acquire (rather than fences,
+  // which ThreadSanitizer cannot model): the odd seq is seen before any new
+  // field, and a reader's fields are read before its second look at seq.
   void publish(double x_m, double y_m, double theta_rad) noexcept {
     const std::uint32_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1U, std::memory_order_relaxed);  // odd: being written
-    std::atomic_thread_fence(std::memory_order_release);
-    x_.store(x_m, std::memory_order_relaxed);
-    y_.store(y_m, std::memory_order_relaxed);
-    th_.store(theta_rad, std::memory_order_relaxed);
+    x_.store(x_m, std::memory_order_release);
+    y_.store(y_m, std::memory_order_release);
+    th_.store(theta_rad, std::memory_order_release);
     seq_.store(s + 2U, std::memory_order_release);
   }
   // False when nothing was published yet or the writer kept overlapping (bounded).
-  [[nodiscard]] bool read(double& x_m, double& y_m, double& theta_rad,
-                          std::uint32_t& seq) const noexcept {
+  [[nodiscard]] bool read(double& x_m, double& y_m, double& theta_rad, std::uint32_t& seq) const noexcept {
     for (int attempt = 0; attempt < 8; ++attempt) {
       const std::uint32_t s0 = seq_.load(std::memory_order_acquire);
       if (s0 == 0U) return false;
       if ((s0 & 1U) != 0U) continue;
-      x_m = x_.load(std::memory_order_relaxed);
-      y_m = y_.load(std::memory_order_relaxed);
-      theta_rad = th_.load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      x_m = x_.load(std::memory_order_acquire);
+      y_m = y_.load(std::memory_order_acquire);
+      theta_rad = th_.load(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == s0) {
         seq = s0;
         return true;
