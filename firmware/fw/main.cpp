@@ -1,6 +1,8 @@
-// marca-fw: the controller the chair runs. Opens SocketCAN, brings the bus up
-// (NMT, SDO configuration, drive enable), runs the cyclic executive in real time
-// until SIGTERM/SIGINT, then quick-stops and disables the drives, flushes the
+// marca-fw: the controller the chair runs. Loads the configuration (with mode
+// marca: the world files and the MARCA team, checked before the bus is touched),
+// opens SocketCAN, brings the bus up (NMT, SDO configuration, drive enable), runs
+// the cyclic executive in real time with the team in its agents slot until
+// SIGTERM/SIGINT/SIGHUP, then quick-stops and disables the drives, flushes the
 // recordings and prints the timing report and counters.
 // Exit codes: 0 clean shutdown, 1 the bus or the chair could not be brought up,
 // 2 bad arguments or configuration.
@@ -116,9 +118,12 @@ void print_counters(const marca::hal::canhal::CanHal& hal, const marca::controll
 int main(int argc, char** argv) {
   CLI::App app{
       "marca-fw: the MARCA wheelchair controller.\n"
-      "Opens SocketCAN on --iface, brings the bus up (NMT reset, SDO configuration of the two\n"
-      "CiA 402 drives, NMT start, drive enable), then runs the control loop in real time until\n"
-      "SIGTERM or SIGINT. On shutdown the drives are quick-stopped and left disabled (Switch on\n"
+      "With mode: marca in --config it hosts the MARCA agents (World Modeller, Agenda, Planner,\n"
+      "Plan Sequencer, Navigational, Manipulation, Sentry) on the world the config names; with\n"
+      "mode: joystick (the built-in default) the controller core alone. Opens SocketCAN on\n"
+      "--iface, brings the bus up (NMT reset, SDO configuration of the two CiA 402 drives, NMT\n"
+      "start, drive enable), then runs the control loop in real time until SIGTERM, SIGINT or\n"
+      "SIGHUP. On shutdown the drives are quick-stopped and left disabled (Switch on\n"
       "disabled) and every node is put in NMT pre-operational; recordings are flushed and the\n"
       "timing report and counters are printed. Exit codes: 0 clean shutdown, 1 the bus or the\n"
       "chair could not be brought up, 2 bad arguments or configuration. See docs/deploy.md."};

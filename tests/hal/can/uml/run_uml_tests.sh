@@ -138,5 +138,5 @@ if [ "$rc" != "0" ]; then
   echo "FAIL: tests inside UML failed (rc=$rc)" >&2
   exit 1
 fi
-echo "PASS: SocketCAN tests inside UML"
+echo "PASS: $(basename "$BIN") inside UML (rc=0)"
 exit 0
