@@ -266,7 +266,7 @@ class Mission {
   }
 
   bool make_team(std::string& err) {
-    world_ = team::world_from_sim(in_.map, in_.places, err);
+    world_ = team::world_from_maps(in_.map, in_.places, err);
     if (world_ == nullptr) return false;
     // The chair that is there (the simulated one's wheels and outline), in
     // the same make_team_config() marca-fw uses, with the one stale-laser limit.

@@ -414,7 +414,6 @@ void Team::step_planner(std::int64_t now_ns) noexcept {
 }
 
 bool Team::on_plan(const agents::planner::Plan& p) noexcept {
-  outgoing_.plan = planner_.planner_counters().plans_made + 1U;
   outgoing_.count = 0;
   for (std::size_t k = 0; k < p.count; ++k) {
     const agents::planner::PlanStep& s = p.steps[k];

@@ -33,7 +33,8 @@ std::string at(const maps::Places& places, int line) {
 
 }  // namespace
 
-std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Places& places, std::string& error) {
+std::unique_ptr<WorldFiles> world_from_maps(const maps::Map& map, const maps::Places& places,
+                                            std::string& error) {
   auto out = std::make_unique<WorldFiles>();
   const maps::OccupancyGrid& g = map.grid;
   if (g.width() <= 0 || g.height() <= 0) {
@@ -48,7 +49,8 @@ std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Pla
       // keeps map_server's percentages for the rest.
       std::int8_t c = v < 0 ? w::GridView::kUnknown : static_cast<std::int8_t>(v > 100 ? 100 : v);
       if (g.blocking(ix, iy)) c = 100;
-      out->cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(g.width()) + static_cast<std::size_t>(ix)] = c;
+      out->cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(g.width()) +
+                 static_cast<std::size_t>(ix)] = c;
     }
   }
   w::WorldModel& m = out->model;
@@ -62,9 +64,11 @@ std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Pla
 
   // Places in file order (the human channel numbers them so), parents later.
   for (const maps::Place& p : places.places) {
-    if (m.places.add(p.name, kind_of(p.kind), p.pose.x_m, p.pose.y_m, p.pose.theta_rad) == w::kNoIndex) {
-      error = at(places, p.line) + "place \"" + p.name + "\" does not fit the agents' world (at most " +
-              std::to_string(w::kMaxPlaces) + " places, names up to " + std::to_string(w::kNameBytes) + " bytes)";
+    if (m.places.add(p.name, kind_of(p.kind), p.pose.x_m, p.pose.y_m, p.pose.theta_rad) ==
+        w::kNoIndex) {
+      error = at(places, p.line) + "place \"" + p.name +
+              "\" does not fit the agents' world (at most " + std::to_string(w::kMaxPlaces) +
+              " places, names up to " + std::to_string(w::kNameBytes) + " bytes)";
       return nullptr;
     }
   }
@@ -124,8 +128,8 @@ std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Pla
   for (const maps::Door& d : places.doors) {
     w::Door door;
     if (!door.name.assign(d.name)) {
-      error = at(places, d.line) + "door name \"" + d.name + "\" is longer than " + std::to_string(w::kNameBytes) +
-              " bytes";
+      error = at(places, d.line) + "door name \"" + d.name + "\" is longer than " +
+              std::to_string(w::kNameBytes) + " bytes";
       return nullptr;
     }
     door.place_a = m.places.find(d.between[0]);
@@ -137,18 +141,20 @@ std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Pla
     door.critical = d.critical;
     door.has_opener = d.opener;
     door.state = d.critical ? w::DoorState::kUnknown
-                            : (d.state == maps::DoorState::kOpen ? w::DoorState::kOpen : w::DoorState::kClosed);
+                            : (d.state == maps::DoorState::kOpen ? w::DoorState::kOpen
+                                                                 : w::DoorState::kClosed);
     if (m.doors.add(door, m.places) == w::kNoIndex) {
-      error = at(places, d.line) + "door \"" + d.name + "\" does not fit the agents' world (at most " +
-              std::to_string(w::kMaxDoors) + " doors)";
+      error = at(places, d.line) + "door \"" + d.name +
+              "\" does not fit the agents' world (at most " + std::to_string(w::kMaxDoors) +
+              " doors)";
       return nullptr;
     }
   }
   return out;
 }
 
-std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml, const std::string& places_yaml,
-                                             std::string& error) {
+std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml,
+                                             const std::string& places_yaml, std::string& error) {
   auto map = maps::load_map(map_yaml);
   if (!map) {
     error = map.error().message();
@@ -163,7 +169,7 @@ std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml, const 
     error = e->message();
     return nullptr;
   }
-  return world_from_sim(*map, *places, error);
+  return world_from_maps(*map, *places, error);
 }
 
 }  // namespace marca::team

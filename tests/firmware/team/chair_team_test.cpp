@@ -34,6 +34,13 @@ FirmwareConfig lab_config() {
   return c;
 }
 
+FirmwareConfig learning_config(LearningMode mode, const std::string& state_dir) {
+  FirmwareConfig c = lab_config();
+  c.learning.mode = mode;
+  c.learning.state_dir = state_dir;
+  return c;
+}
+
 class StateDir {
  public:
   StateDir() {
@@ -62,9 +69,7 @@ TEST(ChairTeam, RuleModeUsesTheIntuitiveRuleAndSaysSo) {
 
 TEST(ChairTeam, FrozenWithNoTableIsReportedAndTheRuleDrives) {
   StateDir dir;
-  FirmwareConfig c = lab_config();
-  c.learning.mode = LearningMode::kFrozen;
-  c.learning.state_dir = dir.str();
+  FirmwareConfig c = learning_config(LearningMode::kFrozen, dir.str());
   std::string error;
   auto ct = marca::team::ChairTeam::load(c, 0, error);
   ASSERT_NE(ct, nullptr) << error;
@@ -77,9 +82,7 @@ TEST(ChairTeam, FrozenWithNoTableIsReportedAndTheRuleDrives) {
 TEST(ChairTeam, ACorruptTableIsReportedNeverLoaded) {
   StateDir dir;
   std::ofstream(dir.str() + "/nav-q-learning.a", std::ios::binary) << "MARCA? not a table";
-  FirmwareConfig c = lab_config();
-  c.learning.mode = LearningMode::kFrozen;
-  c.learning.state_dir = dir.str();
+  FirmwareConfig c = learning_config(LearningMode::kFrozen, dir.str());
   std::string error;
   auto ct = marca::team::ChairTeam::load(c, 0, error);
   ASSERT_NE(ct, nullptr) << error;
@@ -87,9 +90,7 @@ TEST(ChairTeam, ACorruptTableIsReportedNeverLoaded) {
 }
 
 TEST(ChairTeam, OnlineNeedsAWritableStateFolder) {
-  FirmwareConfig c = lab_config();
-  c.learning.mode = LearningMode::kOnline;
-  c.learning.state_dir = "/nonexistent/marca-state";
+  FirmwareConfig c = learning_config(LearningMode::kOnline, "/nonexistent/marca-state");
   std::string error;
   EXPECT_EQ(marca::team::ChairTeam::load(c, 0, error), nullptr);
   EXPECT_NE(error.find("learning.state_dir /nonexistent/marca-state is not a writable directory"),
@@ -99,9 +100,7 @@ TEST(ChairTeam, OnlineNeedsAWritableStateFolder) {
 
 TEST(ChairTeam, OnlineLearningSavesThroughTheShadowWithoutAllocatingOnTheLoop) {
   StateDir dir;
-  FirmwareConfig c = lab_config();
-  c.learning.mode = LearningMode::kOnline;
-  c.learning.state_dir = dir.str();
+  FirmwareConfig c = learning_config(LearningMode::kOnline, dir.str());
   std::string error;
   auto ct = marca::team::ChairTeam::load(c, 0, error);
   ASSERT_NE(ct, nullptr) << error;
@@ -290,15 +289,18 @@ TEST(ChairTeam, TheSentrysLaserLatchWaitsForTheFirstScanAndThenTheStaleLimit) {
     ASSERT_FALSE(v.quick_stop) << "latched before the first-scan limit, at " << now;
   }
   bool latched = false;
-  for (; now < 2'200'000'000 && !latched; now += 10'000'000) latched = ct->filter(ahead, none, now, false).quick_stop;
+  for (; now < 2'200'000'000 && !latched; now += 10'000'000)
+    latched = ct->filter(ahead, none, now, false).quick_stop;
   EXPECT_TRUE(latched) << "a laser that never scans must latch after 2 s";
   // A fresh team: scans arrive, then stop.
   auto ct2 = marca::team::ChairTeam::load(lab_config(), 0, error);
   ASSERT_NE(ct2, nullptr) << error;
   now = 0;
   for (int i = 0; i < 50; ++i, now += 10'000'000) {
-    (void)ct2->filter(ahead, standing_at_the_start(static_cast<std::uint32_t>(i / 10 + 1), now - now % 100'000'000),
-                      now, false);
+    (void)ct2->filter(
+        ahead,
+        standing_at_the_start(static_cast<std::uint32_t>(i / 10 + 1), now - now % 100'000'000), now,
+        false);
   }
   const marca::hal::SensorSnapshot last = standing_at_the_start(5, now - now % 100'000'000);
   const std::int64_t last_scan_ns = 400'000'000;  // when scan 5, the last new one, came (cycle 40)

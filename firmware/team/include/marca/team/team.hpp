@@ -116,7 +116,6 @@ void align_doors(Leg& leg, const agents::world::DoorTable& doors,
 // Every grid leg of one plan, handed from the planner lane to the loop lane as
 // one object (PlanSink): a step of the plan never starts before its leg is there.
 struct PlanLegs {
-  std::uint32_t plan{0};  // the Planner's plans_made at hand-over
   std::array<Leg, agents::planner::kMaxPlanSteps> legs{};
   std::size_t count{0};
 };
@@ -137,7 +136,8 @@ class PublishedPose {
     seq_.store(s + 2U, std::memory_order_release);
   }
   // False when nothing was published yet or the writer kept overlapping (bounded).
-  [[nodiscard]] bool read(double& x_m, double& y_m, double& theta_rad, std::uint32_t& seq) const noexcept {
+  [[nodiscard]] bool read(double& x_m, double& y_m, double& theta_rad,
+                          std::uint32_t& seq) const noexcept {
     for (int attempt = 0; attempt < 8; ++attempt) {
       const std::uint32_t s0 = seq_.load(std::memory_order_acquire);
       if (s0 == 0U) return false;
@@ -298,7 +298,7 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
 
   agents::sentry::SentryVerdict verdict_{};
   std::int64_t first_filter_ns_{-1};  // the loop's first filter() (the laser's start-up grace)
-  bool seen_scan_{false};  // the laser has delivered a scan since start
+  bool seen_scan_{false};             // the laser has delivered a scan since start
   std::int64_t now_ms_{0};
   TeamCounters counters_{};
   TeamStatus status_{};

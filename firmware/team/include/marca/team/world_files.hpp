@@ -33,9 +33,11 @@ struct WorldFiles {
 };
 
 // Null and `error` set ("places.yaml:12: ..." style) when something does not fit.
-[[nodiscard]] std::unique_ptr<WorldFiles> world_from_sim(const maps::Map& map, const maps::Places& places,
-                                                         std::string& error);
+[[nodiscard]] std::unique_ptr<WorldFiles> world_from_maps(const maps::Map& map,
+                                                          const maps::Places& places,
+                                                          std::string& error);
 [[nodiscard]] std::unique_ptr<WorldFiles> load_world_files(const std::string& map_yaml,
-                                                           const std::string& places_yaml, std::string& error);
+                                                           const std::string& places_yaml,
+                                                           std::string& error);
 
 }  // namespace marca::team
