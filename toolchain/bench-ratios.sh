@@ -3,12 +3,13 @@
 # binary and the same run) with repetitions, and prints medians and ratios:
 #   AclRing vs BoostSpsc (ring throughput and round trip, AclMessage payload)
 #   AclParse vs NlohmannParse (the same message as FIPA text and as JSON)
+#   Planner/Ours vs Planner/BoostAStar (A* on the same 4 M-cell grid; Boost.Graph's astar_search)
 # Usage: toolchain/bench-ratios.sh [--bench PATH] [--repetitions N] [--filter REGEX]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BENCH=build/default/bin/marca-bench
 REPS=5
-FILTER='AclRing|BoostSpsc|AclParse|NlohmannParse'
+FILTER='AclRing|BoostSpsc|AclParse|NlohmannParse|Planner/(Ours|BoostAStar|Deployed)'
 while (($#)); do
   case "$1" in
     --bench) BENCH="$2"; shift 2 ;;
@@ -34,7 +35,8 @@ for b in runs:
     name = b["run_name"].split("/min_time")[0].split("/real_time")[0]
     med[name] = b
 pairs = [("AclRing", "BoostSpsc", "higher is better for throughput, lower for round trip"),
-         ("AclParse", "NlohmannParse", "messages per second, higher is better")]
+         ("AclParse", "NlohmannParse", "messages per second, higher is better"),
+         ("Planner/Ours", "Planner/BoostAStar", "time of one search")]
 print(f"{'benchmark':34} {'ours':>14} {'peer':>14} {'ratio':>7}")
 for ours, peer, _ in pairs:
     for name, b in sorted(med.items()):
@@ -43,11 +45,15 @@ for ours, peer, _ in pairs:
         other = med.get(peer + name[len(ours):])
         if other is None:
             continue
-        if "RoundTrip" in name:
+        if "RoundTrip" in name or name.startswith("Planner/"):
             a, p = b["real_time"], other["real_time"]
             unit = b.get("time_unit", "ns")
             print(f"{name:34} {a:11.1f} {unit:2} {p:11.1f} {unit:2} {a / p:6.2f}x  (time: <= 1.0 is as fast or faster)")
         else:
             a, p = b["items_per_second"], other["items_per_second"]
             print(f"{name:34} {a/1e6:10.2f} M/s {p/1e6:10.2f} M/s {a / p:6.2f}x")
+for name, b in sorted(med.items()):
+    if name.startswith("Planner/Deployed/"):
+        t = b["real_time"]
+        print(f"{name:34} {t:11.1f} {b.get('time_unit', 'ms'):2}  (the chair's 10 cm costmap of the same 4 M-cell map; budget 100 ms)")
 PY

@@ -13,3 +13,14 @@ foreach(lib marca::sim marca::sim_runner marca::world_modeller marca::planner ma
   endif()
 endforeach()
 marca_defaults(marca-bench)
+
+# The planner's ratio against Boost.Graph's astar_search is printed on every
+# test run (one repetition; the figure itself is a median of toolchain/bench-ratios.sh's
+# default five, quoted in docs/benchmarks.md). No timing is asserted: only that
+# both searches ran on the same grid and the ratio line came out.
+add_test(NAME BenchPlannerRatioAgainstBoostGraph
+  COMMAND ${CMAKE_SOURCE_DIR}/toolchain/bench-ratios.sh --bench $<TARGET_FILE:marca-bench>
+          --repetitions 1 --filter "Planner/(Ours|BoostAStar|Deployed)")
+set_tests_properties(BenchPlannerRatioAgainstBoostGraph PROPERTIES
+  PASS_REGULAR_EXPRESSION "Planner/Ours/4M[^\n]*x  \\(time"
+  TIMEOUT 300 RUN_SERIAL TRUE)

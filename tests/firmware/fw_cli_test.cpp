@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 namespace {
 
@@ -154,20 +155,45 @@ TEST(MarcaFwCli, ModeMarcaChecksTheWorldBeforeTheBusAndSaysWhereItIsWrong) {
   }
 }
 
-TEST(MarcaFwCli, AMapLargerThanTheTeamHoldsIsRefusedWithTheNumbers) {
+// A blank SLAM-sized map (all free) of width x height cells with one place.
+std::string big_map(const std::string& name, unsigned width, unsigned height, double res) {
   const std::string dir = ::testing::TempDir();
   {
-    std::ofstream pgm(dir + "fw_big.pgm", std::ios::binary);
-    pgm << "P5\n1006 1674\n255\n" << std::string(1006U * 1674U, static_cast<char>(254));
+    std::ofstream pgm(dir + name + ".pgm", std::ios::binary);
+    pgm << "P5\n" << width << " " << height << "\n255\n"
+        << std::string(std::size_t{width} * height, static_cast<char>(254));
   }
-  (void)temp_file("fw_big.yaml", "image: fw_big.pgm\nresolution: 0.03\norigin: [0, 0, 0]\nnegate: 0\n"
-                                 "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
-  (void)temp_file("fw_big_places.yaml", "places:\n  - name: \"ward\"\n    kind: room\n    pose: [1.0, 1.0, 0]\n");
-  const Outcome r = run("--iface nosuchcan0 --config " +
-                        temp_file("fw_big_cfg.yaml", "mode: marca\nworld:\n  map: fw_big.yaml\n  places: "
-                                                     "fw_big_places.yaml\n  start: ward\n"));
+  (void)temp_file(name + ".yaml", "image: " + name + ".pgm\nresolution: " + std::to_string(res) +
+                                      "\norigin: [0, 0, 0]\nnegate: 0\n"
+                                      "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  (void)temp_file(name + "_places.yaml",
+                  "places:\n  - name: \"ward\"\n    kind: room\n    pose: [1.0, 1.0, 0]\n");
+  return "mode: marca\nworld:\n  map: " + name + ".yaml\n  places: " + name +
+         "_places.yaml\n  start: ward\n";
+}
+
+TEST(MarcaFwCli, AMapLargerThanWorldMaxCellsIsRefusedWithTheNumbers) {
+  // The warehouse of the real-buildings issue: 30 x 50 m at 3 cm, 1.68 M cells,
+  // against a configuration that allows 1 M.
+  const std::string cfg = big_map("fw_big", 1006, 1674, 0.03) + "  max_cells: 1000000\n";
+  const Outcome r = run("--iface nosuchcan0 --config " + temp_file("fw_big_cfg.yaml", cfg));
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_TRUE(has(r, "map 1006 x 1674 = 1.68 M cells; this build holds 0.52 M")) << r.out;
+  EXPECT_TRUE(has(r, "map 1006 x 1674 = 1.68 M cells (30 x 50 m) would need")) << r.out;
+  EXPECT_TRUE(has(r, "world.max_cells allows 1.00 M cells")) << r.out;
+}
+
+TEST(MarcaFwCli, WholeFloorMapsLoadIntoTheTeam) {
+  // 30 x 50 m at 3 cm (1.68 M cells) and 100 x 100 m at 5 cm (4 M cells), with
+  // the default world.max_cells: the team is set up (the planner's costmap and
+  // the localiser's field built) and the configuration checks out.
+  for (const auto& [name, w, h, res] :
+       {std::tuple<const char*, unsigned, unsigned, double>{"fw_depot", 1000, 1667, 0.03},
+        std::tuple<const char*, unsigned, unsigned, double>{"fw_floor", 2000, 2000, 0.05}}) {
+    const Outcome r = run("--iface vcan0 --check-config --config " +
+                          temp_file(std::string(name) + "_cfg.yaml", big_map(name, w, h, res)));
+    EXPECT_EQ(r.code, 0) << name << ": " << r.out;
+    EXPECT_TRUE(has(r, "mode marca: World Modeller")) << name << ": " << r.out;
+  }
 }
 
 TEST(MarcaFwCli, TheSitlConfigurationLoadsTheLabTeamAndAnnouncesTheMode) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace marca::agents::planner {
 namespace {
@@ -26,11 +27,16 @@ DoorState parse_state(std::string_view s) noexcept {
 
 std::string_view to_string(PlannerStage s) noexcept {
   switch (s) {
-    case PlannerStage::kIdle: return "idle";
-    case PlannerStage::kLocate: return "locate";
-    case PlannerStage::kDoors: return "doors";
-    case PlannerStage::kConfirm: return "confirm";
-    case PlannerStage::kExecuting: return "executing";
+    case PlannerStage::kIdle:
+      return "idle";
+    case PlannerStage::kLocate:
+      return "locate";
+    case PlannerStage::kDoors:
+      return "doors";
+    case PlannerStage::kConfirm:
+      return "confirm";
+    case PlannerStage::kExecuting:
+      return "executing";
   }
   return "?";
 }
@@ -56,7 +62,7 @@ PlannerAgent::PlannerAgent(cas::MessagePort& port, acl::AgentId me, const world:
 }
 
 GridStatus PlannerAgent::configure_grid() noexcept {
-  const GridStatus g = grid_.configure(world_.grid, cfg_.chair_radius_m);
+  const GridStatus g = grid_.configure(world_.grid, cfg_.costmap);
   if (g != GridStatus::kOk) return g;
   // Every doorway stays passable along its normal through the centre (the
   // inflation by the chair's radius may close a narrow one on the grid).
@@ -68,7 +74,7 @@ GridStatus PlannerAgent::configure_grid() noexcept {
     const double cy = (door->y0_m + door->y1_m) / 2.0;
     const double nx = -(door->y1_m - door->y0_m) / len;
     const double ny = (door->x1_m - door->x0_m) / len;
-    const double reach = cfg_.chair_radius_m + cfg_.door_channel_extra_m;
+    const double reach = cfg_.costmap.footprint.circumscribed_m() + cfg_.door_channel_extra_m;
     (void)grid_.carve(cx - nx * reach, cy - ny * reach, cx + nx * reach, cy + ny * reach);
   }
   return g;
@@ -92,6 +98,7 @@ void PlannerAgent::intention_adopted(TermRef a) noexcept {
   }
   ++counters_.tasks;
   task_ = a;
+  grid_.clear_marks();      // what blocked the last task's way is judged again
   forget_robot_position();  // an answer that came after a cancel is stale now
   replans_ = 0;
   extra_cost_.fill(0.0);
@@ -118,12 +125,27 @@ void PlannerAgent::advance() noexcept {
     const PlannerStage before = stage_;
     switch (stage_) {
       case PlannerStage::kIdle:
-      case PlannerStage::kExecuting: return;
-      case PlannerStage::kLocate: locate(); break;
-      case PlannerStage::kDoors: doors(); break;
+      case PlannerStage::kExecuting:
+        return;
+      case PlannerStage::kLocate:
+        locate();
+        break;
+      case PlannerStage::kDoors:
+        doors();
+        break;
       case PlannerStage::kConfirm:
         if (!confirm_answered_) return;
         confirm_ = kNoTerm;
+        if (confirm_unknown_) {
+          confirm_unknown_ = false;
+          if (confirm_yes_) {
+            execute(pending_);
+          } else {
+            ++counters_.unknown_declined;
+            fail("the only route crosses unmapped space and the person declined it");
+          }
+          break;
+        }
         if (!confirm_yes_) ++counters_.proposals_declined;
         build(confirm_yes_ ? best_ : second_, confirm_yes_ ? &second_ : &best_);
         break;
@@ -231,7 +253,8 @@ void PlannerAgent::doors() noexcept {
   }
   if (waiting) return;
 
-  const RouteStatus s = graph_.best_two(start_, goal_, door_state_, cfg_.costs, best_, second_, &extra_cost_);
+  const RouteStatus s =
+      graph_.best_two(start_, goal_, door_state_, cfg_.costs, best_, second_, &extra_cost_);
   if (s != RouteStatus::kOk) {
     fail(to_string(s));
     return;
@@ -242,7 +265,8 @@ void PlannerAgent::doors() noexcept {
     for (const Route* r : {&best_, &second_}) {
       for (std::size_t k = 1; k < r->count && asked_now < kMaxDoorQueries; ++k) {
         const std::uint8_t d = r->doors[k];
-        if (d == kNoIndex || door_state_[d] != DoorState::kUnknown || asked_[d] != Ask::kNo) continue;
+        if (d == kNoIndex || door_state_[d] != DoorState::kUnknown || asked_[d] != Ask::kNo)
+          continue;
         cas::TermSlot q;
         TermWriter w(q);
         (void)w.open();
@@ -311,7 +335,8 @@ bool PlannerAgent::make_plan(const Route& r, Plan& out, bool compact) noexcept {
     const bool last = k + 1 == r.count;
     if (open) {
       // Compact plans go straight to the near side of the door.
-      if (compact && k > 1 && !push(cas::ActionKind::kGoTo, r.places[k - 1], kNoIndex)) return false;
+      if (compact && k > 1 && !push(cas::ActionKind::kGoTo, r.places[k - 1], kNoIndex))
+        return false;
       if (!push(cas::ActionKind::kOpenDoor, kNoIndex, d)) return false;
     }
     if ((!compact || last) && !push(cas::ActionKind::kGoTo, r.places[k], kNoIndex)) return false;
@@ -351,7 +376,8 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
     const world::Place* start = world_.places.get(r->places[0]);
     double fx = start_pose_known_ ? start_x_m_ : start->x_m;
     double fy = start_pose_known_ ? start_y_m_ : start->y_m;
-    std::size_t j = 0;  // route index of the step's place
+    std::size_t j = 0;     // route index of the step's place
+    bool unknown = false;  // a leg crosses unknown space
     for (std::size_t k = 0; k < scratch_.count && scratch_.refined; ++k) {
       PlanStep& s = scratch_.steps[k];
       if (s.kind != cas::ActionKind::kGoTo) continue;
@@ -359,11 +385,20 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
       double tx = 0.0;
       double ty = 0.0;
       transit_point(*r, j, tx, ty);
-      const GridStatus g = grid_.plan(fx, fy, tx, ty, s.path);
+      GridStatus g = grid_.plan(fx, fy, tx, ty, s.path);
+      if (g == GridStatus::kNoPath && cfg_.ask_through_unknown) {
+        // Nothing through mapped space: is there a way through unknown cells?
+        GridPath through{};
+        if (grid_.plan(fx, fy, tx, ty, through, true) == GridStatus::kOk &&
+            through.through_unknown) {
+          s.path = through;
+          unknown = true;
+          g = GridStatus::kOk;
+        }
+      }
       if (g != GridStatus::kOk) {
         ++counters_.grid_failures;
-        last_failure_.clear();
-        (void)last_failure_.assign(to_string(g));
+        grid_failure(g, fx, fy, tx, ty);
         ok = false;
         break;
       }
@@ -371,25 +406,79 @@ void PlannerAgent::build(const Route& first, const Route* fallback) noexcept {
       fy = ty;
     }
     if (!ok) continue;
-    plan_ = scratch_;
-    // The legs go out before the request that lets a step start (PlanSink).
-    if (sink_ != nullptr && !sink_->on_plan(plan_)) {
-      fail("the plan's grid legs could not be handed on");
+    if (unknown) {
+      if (ask_unknown(*r)) return;
+      fail("the only route crosses unmapped space and nobody could ask the person");
       return;
     }
-    exec_ = adopt_subgoal(task_, term_.root());
-    if (exec_ == kNoTerm) {
-      fail("cannot hold the plan");
-      return;
-    }
-    ++counters_.plans_made;
-    stage_ = PlannerStage::kExecuting;
+    execute(scratch_);
     return;
   }
   fail(last_failure_.empty() ? std::string_view{"no executable route"} : last_failure_.view());
 }
 
-void PlannerAgent::transit_point(const Route& r, std::size_t j, double& x_m, double& y_m) const noexcept {
+void PlannerAgent::grid_failure(GridStatus g, double from_x, double from_y, double to_x,
+                                double to_y) noexcept {
+  char text[96];
+  switch (g) {
+    case GridStatus::kNoTurnRoom:
+      std::snprintf(text, sizeof text, "no room to turn the %.2f x %.2f m chair at (%.1f, %.1f)",
+                    cfg_.costmap.footprint.front_m + cfg_.costmap.footprint.rear_m,
+                    2.0 * cfg_.costmap.footprint.half_width_m, grid_.turn_x_m(), grid_.turn_y_m());
+      break;
+    case GridStatus::kNoPath:
+      std::snprintf(text, sizeof text, "no grid path from (%.1f, %.1f) to (%.1f, %.1f) %.2f m wide",
+                    from_x, from_y, to_x, to_y, 2.0 * cfg_.costmap.inscribed_m());
+      break;
+    default:
+      std::snprintf(text, sizeof text, "%.*s (%.1f, %.1f)", static_cast<int>(to_string(g).size()),
+                    to_string(g).data(), to_x, to_y);
+      break;
+  }
+  last_failure_.clear();
+  (void)last_failure_.assign(std::string_view{text}.substr(0, last_failure_.kCapacity));
+}
+
+bool PlannerAgent::ask_unknown(const Route& r) noexcept {
+  // (confirm-route P1 ... Pn) of the route through unknown space: "yes" runs it.
+  cas::TermSlot t;
+  TermWriter w(t);
+  (void)w.open();
+  (void)w.symbol("confirm-route");
+  for (std::size_t k = 0; k < r.count; ++k) (void)w.string(place_name(r.places[k]));
+  (void)w.close();
+  if (w.finish() != acl::TermStatus::kOk) return false;
+  pending_ = scratch_;
+  confirm_answered_ = false;
+  confirm_unknown_ = true;
+  confirm_ = desire(t.root());
+  if (confirm_ == kNoTerm) {
+    confirm_unknown_ = false;
+    return false;
+  }
+  ++counters_.unknown_asks;
+  stage_ = PlannerStage::kConfirm;
+  return true;
+}
+
+void PlannerAgent::execute(const Plan& p) noexcept {
+  plan_ = p;
+  // The legs go out before the request that lets a step start (PlanSink).
+  if (sink_ != nullptr && !sink_->on_plan(plan_)) {
+    fail("the plan's grid legs could not be handed on");
+    return;
+  }
+  exec_ = adopt_subgoal(task_, term_.root());
+  if (exec_ == kNoTerm) {
+    fail("cannot hold the plan");
+    return;
+  }
+  ++counters_.plans_made;
+  stage_ = PlannerStage::kExecuting;
+}
+
+void PlannerAgent::transit_point(const Route& r, std::size_t j, double& x_m,
+                                 double& y_m) const noexcept {
   const world::Place* b = j < r.count ? world_.places.get(r.places[j]) : nullptr;
   if (b == nullptr) return;
   x_m = b->x_m;
@@ -433,6 +522,7 @@ void PlannerAgent::fail(std::string_view why) noexcept {
 }
 
 void PlannerAgent::cleanup() noexcept {
+  confirm_unknown_ = false;
   if (confirm_ != kNoTerm) {
     const TermRef c = confirm_;
     confirm_ = kNoTerm;
@@ -472,7 +562,19 @@ void PlannerAgent::desire_failed(TermRef a, acl::AgentId by, std::string_view wh
     ++replans_;
     ++counters_.replans;
     last_failure_.clear();
-    (void)last_failure_.assign(why.substr(0, 64));
+    (void)last_failure_.assign(why.substr(0, last_failure_.kCapacity));
+    // Something the map does not have blocked the way: the replan goes round it.
+    if (const std::size_t at = why.rfind("at ("); at != std::string_view::npos) {
+      char text[48] = {};
+      const std::string_view tail = why.substr(at, sizeof text - 1);
+      std::copy(tail.begin(), tail.end(), text);
+      double mark_x = 0.0;
+      double mark_y = 0.0;
+      if (std::sscanf(text, "at (%lf, %lf)", &mark_x, &mark_y) == 2 &&
+          grid_.mark_blocked(mark_x, mark_y, cfg_.blocked_mark_radius_m)) {
+        ++counters_.blocked_marks;
+      }
+    }
     // Make the failed route dearer and learn its doors again, then start over
     // from where the robot is now.
     for (std::size_t k = 1; k < plan_.route.count; ++k) {

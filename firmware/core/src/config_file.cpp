@@ -209,7 +209,8 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   }
   if (const YAML::Node w = root["world"]) {
     WorldConfig& wc = cfg.world;
-    if (!p.map(w, "world", {"map", "places", "start", "resume_within_s"}) ||
+    if (!p.map(w, "world", {"map", "places", "start", "resume_within_s", "max_cells"}) ||
+        !p.integer(w, "max_cells", "world", wc.max_cells, 1024LL, 1LL << 28) ||
         !p.text(w, "map", "world", wc.map_path) || !p.text(w, "places", "world", wc.places_path) ||
         !p.integer(w, "resume_within_s", "world", wc.resume_within_s, 0, 86'400)) {
       return false;
@@ -243,7 +244,8 @@ bool parse_marca(Parser& p, const YAML::Node& root, FirmwareConfig& cfg) {
   }
   if (const YAML::Node n = root["planner"]) {
     PlannerThreadConfig& t = cfg.planner;
-    if (!p.map(n, "planner", {"priority", "cpu", "period_ms"}) ||
+    if (!p.map(n, "planner", {"priority", "cpu", "period_ms", "cell_m"}) ||
+        !p.real(n, "cell_m", "planner", t.cell_m, 0.0, 0.5) ||
         !p.integer(n, "priority", "planner", t.fifo_priority, 0, 98) ||
         !p.integer(n, "cpu", "planner", t.cpu, -1, 1023) ||
         !p.integer(n, "period_ms", "planner", t.period_ms, 1, 1000)) {

@@ -58,6 +58,10 @@ TeamConfig make_team_config(const ChairShape& chair, const agents::world::WorldM
   // The Sentry guards the chair that is there, not the Footprint defaults
   // (0.80 / 0.30, a rear-wheel-drive chair).
   tc.sentry.footprint.front_m = chair.front_m;
+  tc.planner.costmap.cell_m = controller::PlannerThreadConfig{}.cell_m;  // marca-fw: planner.cell_m
+  tc.planner.costmap.footprint.front_m = chair.front_m;
+  tc.planner.costmap.footprint.rear_m = chair.rear_m;
+  tc.planner.costmap.footprint.half_width_m = chair.width_m / 2.0;
   tc.sentry.footprint.rear_m = chair.rear_m;
   tc.sentry.footprint.half_width_m = chair.width_m / 2.0;
   tc.world_modeller.odometry.wheel_radius_m = chair.wheel_radius_m;
@@ -76,13 +80,17 @@ TeamConfig make_team_config(const ChairShape& chair, const agents::world::WorldM
   return tc;
 }
 
-std::string capacity_error(std::uint32_t width, std::uint32_t height) {
-  const double cells = static_cast<double>(width) * static_cast<double>(height);
-  if (cells <= static_cast<double>(kMaxGridCells)) return {};
-  char buf[200];
+std::string capacity_error(std::uint32_t width, std::uint32_t height, double resolution_m,
+                           std::size_t max_cells, double cell_m) {
+  const MapMemory m = map_memory(width, height, resolution_m, cell_m);
+  if (m.map_cells <= max_cells) return {};
+  char buf[256];
   std::snprintf(buf, sizeof buf,
-                "map %u x %u = %.2f M cells; this build holds %.2f M (team::kMaxGridCells)", width,
-                height, cells / 1e6, static_cast<double>(kMaxGridCells) / 1e6);
+                "map %u x %u = %.2f M cells (%.0f x %.0f m) would need %.0f MiB for the planner "
+                "and the localiser; world.max_cells allows %.2f M cells",
+                width, height, static_cast<double>(m.map_cells) / 1e6, width * resolution_m,
+                height * resolution_m, static_cast<double>(m.bytes) / (1024.0 * 1024.0),
+                static_cast<double>(max_cells) / 1e6);
   return buf;
 }
 
@@ -98,7 +106,9 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
   ct->world_ = load_world_files(wc.map_path, wc.places_path, error);
   if (ct->world_ == nullptr) return nullptr;
   agents::world::WorldModel& w = ct->world_->model;
-  if (std::string e = capacity_error(w.grid.width, w.grid.height); !e.empty()) {
+  if (std::string e = capacity_error(w.grid.width, w.grid.height, w.grid.resolution_m, wc.max_cells,
+                                     cfg.planner.cell_m);
+      !e.empty()) {
     error = wc.map_path + ": " + e;
     return nullptr;
   }
@@ -155,6 +165,8 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
   }
   TeamConfig tc = make_team_config(chair_shape(cfg), w, cfg.controller.safety.laser_stale_ms);
   tc.utc_offset_ms = utc_offset_ms;
+  tc.max_map_cells = wc.max_cells;
+  tc.planner.costmap.cell_m = cfg.planner.cell_m;
   ct->team_ = Team::make(w, tc);
   if (const char* why = ct->team_->configure(start)) {
     error = std::string("the agents could not be set up: ") + why;
@@ -202,6 +214,19 @@ std::unique_ptr<ChairTeam> ChairTeam::load(const controller::FirmwareConfig& cfg
   std::snprintf(grid, sizeof grid, " (%u x %u cells at %.3f m)", w.grid.width, w.grid.height,
                 w.grid.resolution_m);
   ct->banner_ += "  map " + wc.map_path + grid + "\n";
+  {
+    const MapMemory mm =
+        map_memory(w.grid.width, w.grid.height, w.grid.resolution_m, cfg.planner.cell_m);
+    const agents::planner::PlanGridSize pg = ct->team_->planner().grid().plan_grid();
+    char mem[200];
+    std::snprintf(mem, sizeof mem,
+                  "  costmap %u x %u cells at %.2f m; planner and localiser memory %.0f MiB "
+                  "(world.max_cells %.2f M)\n",
+                  pg.width, pg.height, w.grid.resolution_m * pg.factor,
+                  static_cast<double>(mm.bytes) / (1024.0 * 1024.0),
+                  static_cast<double>(wc.max_cells) / 1e6);
+    ct->banner_ += mem;
+  }
   ct->banner_ += "  places " + wc.places_path + " (" + std::to_string(w.places.size()) +
                  " places, " + std::to_string(w.doors.size()) + " doors)\n";
   ct->banner_ += "  start " + start_text + "\n" + resume_note;

@@ -54,8 +54,44 @@ double side_room(const agents::world::GridView& g, const nav::Point2& c, const n
 }
 }  // namespace
 
+namespace {
+// The approach distance nearest `want` (5 cm steps, within [0.6 m, most]) at
+// which the chair fits, off the lethal band, and can turn from the heading it
+// arrives on to face the door (before it), or from the door's normal on to
+// the next point (after it).
+double fitted_approach(const agents::planner::GridPlanner* cm, const nav::Point2& c,
+                       const nav::Point2& dir, double want, double most, const nav::Point2& other,
+                       bool before) noexcept {
+  if (cm == nullptr || !cm->configured()) return want;
+  // Before the door the axle faces the door (-dir); after it, it faces on along dir.
+  const double facing = before ? std::atan2(-dir.y_m, -dir.x_m) : std::atan2(dir.y_m, dir.x_m);
+  const auto fits = [&](double d) {
+    const nav::Point2 p{c.x_m + dir.x_m * d, c.y_m + dir.y_m * d};
+    if (cm->blocked_at(p.x_m, p.y_m)) return false;
+    if (std::hypot(p.x_m - other.x_m, p.y_m - other.y_m) < 0.05)
+      return cm->footprint_fits(p.x_m, p.y_m, facing);
+    const double link = before ? std::atan2(p.y_m - other.y_m, p.x_m - other.x_m)
+                               : std::atan2(other.y_m - p.y_m, other.x_m - p.x_m);
+    return before ? cm->turn_fits(p.x_m, p.y_m, link, facing)
+                  : cm->turn_fits(p.x_m, p.y_m, facing, link);
+  };
+  // Nearest first: want, want - 5 cm, want + 5 cm, ... A point where the turn
+  // fits; else want itself unless it lies in the lethal band (the chair
+  // squares up on the spot where a corridor's middle leaves it room, as it
+  // always did); else -1.
+  for (int k = 0; k < 30; ++k) {
+    const double d = want + ((k % 2 == 0) ? -1.0 : 1.0) * 0.05 * ((k + 1) / 2);
+    if (d < 0.6 || d > most) continue;
+    if (fits(d)) return d;
+  }
+  const nav::Point2 w{c.x_m + dir.x_m * want, c.y_m + dir.y_m * want};
+  return cm->blocked_at(w.x_m, w.y_m) ? -1.0 : want;  // < 0: the caller keeps the planner's turns
+}
+}  // namespace
+
 void align_doors(Leg& leg, const agents::world::DoorTable& doors,
-                 const agents::world::GridView& grid, double approach_m) noexcept {
+                 const agents::world::GridView& grid, double approach_m,
+                 const agents::planner::GridPlanner* costmap) noexcept {
   std::array<nav::Point2, kLegPoints> out{};
   std::size_t n = 0;
   auto put = [&](const nav::Point2& p) {
@@ -87,10 +123,28 @@ void align_doors(Leg& leg, const agents::world::DoorTable& doors,
       // The approach point on each side sits at most halfway to the wall
       // facing the door (a corridor's centre line), where the chair can turn
       // on the spot.
-      const double before = side_room(grid, c, {-nrm.x_m, -nrm.y_m}, approach_m);
-      const double after = side_room(grid, c, nrm, approach_m);
+      double before = side_room(grid, c, {-nrm.x_m, -nrm.y_m}, approach_m);
+      double after = side_room(grid, c, nrm, approach_m);
       // Points already placed inside the approach go (never the leg's start).
-      while (n > 1 && near(out[n - 1], c, before)) --n;
+      std::size_t keep = n;
+      while (keep > 1 && near(out[keep - 1], c, before)) --keep;
+      const nav::Point2 prev = out[keep - 1];
+      // The point after the door: the leg's next point beyond the approach, or its end.
+      nav::Point2 next = leg.points[leg.count - 1];
+      for (std::size_t j = i + 1; j < leg.count; ++j) {
+        if (!near(leg.points[j], c, after)) {
+          next = leg.points[j];
+          break;
+        }
+      }
+      if (costmap != nullptr) {
+        before = fitted_approach(costmap, c, {-nrm.x_m, -nrm.y_m}, before, approach_m, prev, true);
+        after = fitted_approach(costmap, c, nrm, after, approach_m, next, false);
+        // No room to square up to this door (a bin, a chair leg on its axis):
+        // the planner's own path, whose turns were checked, crosses it.
+        if (before < 0.0 || after < 0.0) break;
+      }
+      n = keep;
       put({c.x_m - nrm.x_m * before, c.y_m - nrm.y_m * before});
       put(c);
       put({c.x_m + nrm.x_m * after, c.y_m + nrm.y_m * after});
@@ -121,20 +175,54 @@ Team::Ids Team::register_agents(TeamBus& bus) noexcept {
   return i;
 }
 
+MapMemory map_memory(std::uint32_t width, std::uint32_t height, double resolution_m,
+                     double cell_m) noexcept {
+  agents::world::GridView g{};
+  g.width = width;
+  g.height = height;
+  g.resolution_m = resolution_m;
+  static const std::int8_t kCell = 0;
+  g.cells = &kCell;  // only the size matters
+  const agents::planner::PlanGridSize pg = agents::planner::plan_grid_size(g, cell_m);
+  MapMemory m{};
+  m.map_cells = g.size();
+  m.plan_cells = pg.cells();
+  m.bytes = m.plan_cells * agents::planner::kBytesPerPlanCell +
+            m.map_cells * (agents::planner::kBytesPerMapCell + sizeof(float));
+  return m;
+}
+
+namespace {
+std::unique_ptr<agents::planner::PlannerBuffers> make_workspace(
+    const agents::world::WorldModel& world, const TeamConfig& cfg) noexcept {
+  auto ws = std::unique_ptr<agents::planner::PlannerBuffers>(new (std::nothrow)
+                                                                 agents::planner::PlannerBuffers());
+  if (ws == nullptr || !world.grid.valid() || world.grid.size() > cfg.max_map_cells) return ws;
+  const agents::planner::PlanGridSize pg =
+      agents::planner::plan_grid_size(world.grid, cfg.planner.costmap.cell_m);
+  if (!ws->allocate(pg.cells(), world.grid.size(), std::max(world.grid.width, world.grid.height)))
+    ws.reset();
+  return ws;
+}
+std::size_t field_cells(const agents::world::WorldModel& world, const TeamConfig& cfg) noexcept {
+  return world.grid.valid() && world.grid.size() <= cfg.max_map_cells ? world.grid.size() : 0U;
+}
+}  // namespace
+
 Team::Team(agents::world::WorldModel& world, const TeamConfig& cfg) noexcept
     : world_(world),
       cfg_(cfg),
       bus_(new (std::nothrow) TeamBus()),
       port_(*bus_),
       ids_(register_agents(*bus_)),
-      workspace_(new (std::nothrow) agents::planner::GridWorkspace<kMaxGridCells>()),
-      field_(new (std::nothrow) std::array<float, kMaxGridCells>()),
+      workspace_(make_workspace(world, cfg)),
+      field_(new (std::nothrow) float[std::max<std::size_t>(1, field_cells(world, cfg))]),
+      field_cells_(field_ != nullptr ? field_cells(world, cfg) : 0U),
       agenda_(port_, ids_.agenda, world.places, ids_.planner, cfg.agenda),
-      wm_(port_, ids_.wm, world,
-          std::span<float>(field_->data(), std::min(world.grid.size(), kMaxGridCells)),
-          cfg.world_modeller),
-      planner_(port_, ids_.planner, world, workspace_->view(), ids_.wm, ids_.seq, ids_.manip,
-               cfg.planner),
+      wm_(port_, ids_.wm, world, std::span<float>(field_.get(), field_cells_), cfg.world_modeller),
+      planner_(port_, ids_.planner, world,
+               workspace_ != nullptr ? workspace_->view() : agents::planner::WorkspaceView{},
+               ids_.wm, ids_.seq, ids_.manip, cfg.planner),
       seq_(port_, ids_.seq, ids_.nav, ids_.manip),
       nav_(port_, ids_.nav, ids_.wm, cfg.nav),
       manip_(port_, ids_.manip, world, manip_channel_, nullptr, cfg.manipulation),
@@ -145,11 +233,11 @@ std::unique_ptr<Team> Team::make(agents::world::WorldModel& world, const TeamCon
 }
 
 const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept {
-  if (bus_ == nullptr || workspace_ == nullptr || field_ == nullptr)
-    return "out of memory for the team";
+  if (bus_ == nullptr || field_ == nullptr) return "out of memory for the team";
   if (bus_->directory().size() != 8) return "agent registration failed";
   if (!world_.grid.valid()) return "no occupancy grid";
-  if (world_.grid.size() > kMaxGridCells) return "map larger than the team holds (kMaxGridCells)";
+  if (world_.grid.size() > cfg_.max_map_cells) return "map larger than world.max_cells";
+  if (workspace_ == nullptr) return "out of memory for the planner's workspace";
   if (!wm_.map_ready()) return "the World Modeller refused the map (localiser)";
   const agents::planner::GridStatus g = planner_.configure_grid();
   if (g != agents::planner::GridStatus::kOk) return "the Planner refused the grid";
@@ -427,7 +515,7 @@ bool Team::on_plan(const agents::planner::Plan& p) noexcept {
       leg.points[i] = nav::Point2{s.path.points[i].x_m, s.path.points[i].y_m};
     }
     leg.count = s.path.count;
-    align_doors(leg, world_.doors, world_.grid, cfg_.door_approach_m);
+    align_doors(leg, world_.doors, world_.grid, cfg_.door_approach_m, &planner_.grid());
     ++outgoing_.count;
   }
   if (!plans_ring_.try_push(outgoing_)) {

@@ -162,7 +162,8 @@ TEST_F(Flow, GoalInsideAnObstacleFailsWithTheGridReason) {
   ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
   run(40);
   EXPECT_EQ(agenda->failed, 1);
-  EXPECT_EQ(agenda->last_failure, "goal within the chair radius of an obstacle");
+  EXPECT_EQ(agenda->last_failure.rfind("goal closer than the chair's half width to an obstacle", 0), 0U)
+      << agenda->last_failure;
   EXPECT_EQ(planner->planner_counters().grid_failures, 1U);
   EXPECT_EQ(drive.starts, 0);
 }

@@ -33,6 +33,9 @@ struct WorldConfig {
   // written every second while localised) starts there instead of at `start`
   // (a watchdog restart mid-corridor); 0 = always `start`.
   std::uint32_t resume_within_s{300};
+  // The largest map the team takes (allocated for the map given, once, at start):
+  // 2^22 cells = 102 m x 102 m at 5 cm. docs/planner.md lists the memory per size.
+  std::uint64_t max_cells{std::uint64_t{1} << 22};
 };
 
 // The Planner Agent's thread (mode marca): off the loop, fed over the lanes.
@@ -40,6 +43,7 @@ struct PlannerThreadConfig {
   int fifo_priority{0};  // 0 = normal scheduling; 1..98 SCHED_FIFO (keep it below the loop's)
   int cpu{-1};           // -1 = not pinned
   std::uint32_t period_ms{10};
+  double cell_m{0.10};  // the planning grid's cell (a multiple of the map's; 0 = the map's)
 };
 
 // The Navigational Agent's Smart Selector on the chair.

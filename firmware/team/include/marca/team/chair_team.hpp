@@ -50,9 +50,11 @@ struct ChairShape {
                                           const agents::world::WorldModel& world,
                                           std::uint32_t laser_stale_ms);
 
-// Empty when a map of width x height cells fits the team, else the numbers:
-// "map 1006 x 1674 = 1.68 M cells; this build holds 0.52 M (kMaxGridCells)".
-[[nodiscard]] std::string capacity_error(std::uint32_t width, std::uint32_t height);
+// Empty when a map of width x height cells fits world.max_cells, else the numbers:
+// "map 2400 x 2400 = 5.76 M cells (120 x 120 m) would need 76 MiB for the planner
+// and the localiser; world.max_cells allows 4.19 M cells".
+[[nodiscard]] std::string capacity_error(std::uint32_t width, std::uint32_t height,
+                                         double resolution_m, std::size_t max_cells, double cell_m);
 
 // Each counter has one writing thread; the saver's two may be read while it runs.
 struct ChairTeamCounters {

@@ -42,8 +42,19 @@
 
 namespace marca::team {
 
-// Largest map the team holds: 2^19 cells (e.g. 820 x 500 at 5 cm = 41 m x 25 m).
-inline constexpr std::size_t kMaxGridCells = std::size_t{1} << 19;
+// Largest map the team takes unless the configuration says otherwise
+// (world.max_cells): 2^22 cells, e.g. 2048 x 2048 at 5 cm = 102 m x 102 m.
+// The team allocates what the map it is given needs, once, before start
+// (map_memory(); docs/planner.md has the table).
+inline constexpr std::size_t kDefaultMaxMapCells = std::size_t{1} << 22;
+// Planner and localiser memory for a map of width x height cells planned at cell_m.
+struct MapMemory {
+  std::size_t map_cells{0};
+  std::size_t plan_cells{0};
+  std::size_t bytes{0};  // the planner's workspace plus the localiser's field
+};
+[[nodiscard]] MapMemory map_memory(std::uint32_t width, std::uint32_t height, double resolution_m,
+                                   double cell_m) noexcept;
 inline constexpr std::size_t kAgents = 8;
 inline constexpr acl::Lane kLoopLane = 0;
 inline constexpr acl::Lane kPlannerLane = 1;
@@ -62,6 +73,7 @@ struct TeamConfig {
   // passes a fixed epoch so runs are byte-identical; marca-fw the real clock.
   std::int64_t utc_offset_ms{0};
   double door_approach_m{1.3};  // see align_doors(): the footrests reach 0.8 m ahead of the axle
+  std::size_t max_map_cells{kDefaultMaxMapCells};  // a larger map is refused by configure()
 };
 
 // The person is an agent on the bus too ("person"): the human channel's
@@ -110,8 +122,13 @@ struct Leg {
 // replaced by one that meets the doorway square on: `approach_m` before the
 // door's centre along its normal, the centre, `approach_m` after. Points past
 // the leg's capacity are dropped (the tracker then cuts that corner).
+// With a costmap, each approach point is where the chair can be and turn
+// into the doorway: clear of the lethal band and with room for the footprint
+// to turn from the heading it arrives on (a chair leg or a bin SLAM mapped
+// beside a door moves the point, 5 cm at a time, between 0.6 m and approach_m).
 void align_doors(Leg& leg, const agents::world::DoorTable& doors,
-                 const agents::world::GridView& grid, double approach_m) noexcept;
+                 const agents::world::GridView& grid, double approach_m,
+                 const agents::planner::GridPlanner* costmap = nullptr) noexcept;
 
 // Every grid leg of one plan, handed from the planner lane to the loop lane as
 // one object (PlanSink): a step of the plan never starts before its leg is there.
@@ -269,9 +286,11 @@ class Team final : public controller::MotionPlanner, private agents::planner::Pl
   std::unique_ptr<TeamBus> bus_;  // before the ports and agents that refer to it
   agents::cas::BusPort<TeamBus> port_;
   Ids ids_;
-  // Caller-invisible work memory of the planner and the localiser.
-  std::unique_ptr<agents::planner::GridWorkspace<kMaxGridCells>> workspace_;
-  std::unique_ptr<std::array<float, kMaxGridCells>> field_;
+  // Caller-invisible work memory of the planner and the localiser, sized for
+  // the map at construction (nothing when it exceeds max_map_cells).
+  std::unique_ptr<agents::planner::PlannerBuffers> workspace_;
+  std::unique_ptr<float[]> field_;
+  std::size_t field_cells_{0};
   agents::manipulation::QueuedHumanChannel<8> manip_channel_{};
   agents::agenda::AgendaAgent agenda_;
   agents::world_modeller::WorldModellerAgent wm_;

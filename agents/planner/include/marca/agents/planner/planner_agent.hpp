@@ -37,11 +37,18 @@ struct Plan {
 
 struct PlannerConfig {
   RouteCosts costs{};
-  // Grid inflation: the chair's half width plus the Sentry's side margin and a
-  // little, so a tracked path keeps the footprint clear of walls.
-  double chair_radius_m{0.80};
-  double door_channel_extra_m{0.2};  // the carved channel runs this far beyond the inflation
-  double propose_within{0.15};     // second route within 15 % of the best: ask the person
+  // The costmap and the footprint (grid_astar.hpp): lethal within the chair's
+  // half width plus a margin, a cost out to the inflation radius, turns checked.
+  CostmapConfig costmap{};
+  double door_channel_extra_m{
+      0.2};  // the carved channel runs this far beyond the circumscribed radius
+  // No route keeps to mapped space: plan through unknown cells and ask the person first.
+  bool ask_through_unknown{true};
+  // A go-to that failed "blocked ... at (x, y)" (the Navigational Agent saw an
+  // obstacle the map does not have) marks that spot lethal for the replans of
+  // the task: a disc of this radius about it (a person, a cart).
+  double blocked_mark_radius_m{0.45};
+  double propose_within{0.15};  // second route within 15 % of the best: ask the person
   bool interactive{true};
   std::uint8_t max_replans{2};
   std::uint8_t max_query_rounds{3};
@@ -60,6 +67,9 @@ struct PlannerCounters {
   std::uint32_t failures{0};
   std::uint32_t door_queries{0};
   std::uint32_t grid_failures{0};
+  std::uint32_t unknown_asks{0};  // the only route crossed unknown space: the person was asked
+  std::uint32_t unknown_declined{0};
+  std::uint32_t blocked_marks{0};  // spots marked from "blocked at" failures
   std::uint32_t cancelled{0};
 };
 
@@ -124,6 +134,9 @@ class PlannerAgent final : public cas::CasAgent {
   void doors() noexcept;
   void choose() noexcept;
   void build(const Route& first, const Route* fallback) noexcept;
+  void execute(const Plan& p) noexcept;
+  [[nodiscard]] bool ask_unknown(const Route& r) noexcept;
+  void grid_failure(GridStatus g, double from_x, double from_y, double to_x, double to_y) noexcept;
   // Where the leg to the route's place j ends: its pose, or for a corridor
   // passed on the way the point on its axis abreast of the next door.
   void transit_point(const Route& r, std::size_t j, double& x_m, double& y_m) const noexcept;
@@ -152,6 +165,8 @@ class PlannerAgent final : public cas::CasAgent {
   bool locate_failed_{false};
   bool confirm_answered_{false};
   bool confirm_yes_{false};
+  bool confirm_unknown_{false};  // the pending confirmation is of a route through unknown space
+  Plan pending_{};               // that route's plan, executed on "yes"
   std::uint8_t goal_{world::kNoIndex};
   std::uint8_t start_{world::kNoIndex};
   std::uint8_t query_rounds_{0};
@@ -165,8 +180,8 @@ class PlannerAgent final : public cas::CasAgent {
   double start_x_m_{0.0};  // the chair's pose when located metrically
   double start_y_m_{0.0};
   bool start_pose_known_{false};
-  acl::BoundedText<64> last_failure_{};
-  acl::BoundedText<64> fail_text_{};  // the reason handed to the CAS (kept as a view)
+  acl::BoundedText<96> last_failure_{};
+  acl::BoundedText<96> fail_text_{};  // the reason handed to the CAS (kept as a view)
   std::int64_t utc_offset_ms_{0};
   PlannerCounters counters_{};
 };
