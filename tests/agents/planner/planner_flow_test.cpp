@@ -15,7 +15,8 @@ TEST_F(Flow, ThreeStepPlanRunsRequestAgreeDoneThroughEveryAgent) {
   run(60);
   EXPECT_EQ(agenda->achieved, 1);
   EXPECT_EQ(agenda->failed, 0);
-  EXPECT_GE(agenda->bridge().counters().received[static_cast<std::size_t>(Performative::kAgree)], 1U);
+  EXPECT_GE(agenda->bridge().counters().received[static_cast<std::size_t>(Performative::kAgree)],
+            1U);
   // The Planner learnt the unknown door from the World Modeller.
   EXPECT_EQ(planner->planner_counters().door_queries, 1U);
   EXPECT_EQ(planner->believed_door(places.door_hall), DoorState::kOpen);
@@ -55,9 +56,11 @@ struct RecordingSink final : planner::PlanSink {
     steps = p.count;
     legs_with_points = 0;
     for (std::size_t k = 0; k < p.count; ++k) {
-      if (p.steps[k].kind == cas::ActionKind::kGoTo && p.steps[k].path.count > 0) ++legs_with_points;
+      if (p.steps[k].kind == cas::ActionKind::kGoTo && p.steps[k].path.count > 0)
+        ++legs_with_points;
     }
-    requests_sent_before = planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)];
+    requests_sent_before =
+        planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)];
     return accept;
   }
 };
@@ -75,7 +78,8 @@ TEST_F(Flow, ThePlansLegsAreHandedOverBeforeTheSequencerIsAsked) {
   // Nothing was requested of anyone when the legs went out; afterwards the
   // execute-plan request was.
   EXPECT_EQ(sink.requests_sent_before, 0U);
-  EXPECT_GE(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)], 1U);
+  EXPECT_GE(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)],
+            1U);
   EXPECT_EQ(seq->sequencer_counters().steps_done, 3U);
 }
 
@@ -90,7 +94,8 @@ TEST_F(Flow, APlanWhoseLegsCannotBeHandedOverIsNeverSent) {
   EXPECT_EQ(agenda->achieved, 0);
   EXPECT_EQ(agenda->failed, 1);
   EXPECT_EQ(agenda->last_failure, "the plan's grid legs could not be handed on");
-  EXPECT_EQ(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)], 0U);
+  EXPECT_EQ(planner->bridge().counters().sent[static_cast<std::size_t>(Performative::kRequest)],
+            0U);
   EXPECT_EQ(seq->sequencer_counters().steps_done, 0U);
   EXPECT_EQ(drive.starts, 0);
 }
@@ -108,7 +113,8 @@ TEST_F(Flow, CancelDuringTheSecondElementaryActionChainsAndForgetsEverything) {
   EXPECT_EQ(sent(*planner, Performative::kCancel), 1U);
   EXPECT_EQ(sent(*seq, Performative::kCancel), 1U);
   EXPECT_EQ(person.withdrawn, 1);  // the prompt is taken back from the person
-  for (cas::CasAgent* a : std::initializer_list<cas::CasAgent*>{planner.get(), seq.get(), manip.get()}) {
+  for (cas::CasAgent* a :
+       std::initializer_list<cas::CasAgent*>{planner.get(), seq.get(), manip.get()}) {
     EXPECT_EQ(sent(*a, Performative::kFailure), 0U) << int{a->id()};
   }
   EXPECT_EQ(agenda->achieved + agenda->failed, 0);
@@ -116,7 +122,8 @@ TEST_F(Flow, CancelDuringTheSecondElementaryActionChainsAndForgetsEverything) {
 }
 
 TEST_F(Flow, NavigationFailureIsReplannedAndThenSucceeds) {
-  drive.outcomes = {SkillStatus::kFailed, SkillStatus::kDone, SkillStatus::kDone, SkillStatus::kDone};
+  drive.outcomes = {SkillStatus::kFailed, SkillStatus::kDone, SkillStatus::kDone,
+                    SkillStatus::kDone};
   ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
   run(90);
   EXPECT_EQ(planner->planner_counters().replans, 1U);
@@ -139,7 +146,8 @@ TEST_F(Flow, RefusalsExhaustTheReplansAndTheAgendaGetsAFailure) {
   EXPECT_FALSE(agenda->last_failure.empty());
   EXPECT_EQ(drive.starts, 0);
   EXPECT_EQ(planner->stage(), planner::PlannerStage::kIdle);
-  for (cas::CasAgent* a : std::initializer_list<cas::CasAgent*>{planner.get(), seq.get(), manip.get()}) {
+  for (cas::CasAgent* a :
+       std::initializer_list<cas::CasAgent*>{planner.get(), seq.get(), manip.get()}) {
     EXPECT_EQ(task_facts(*a), 0U) << int{a->id()};
     EXPECT_EQ(a->subgoal_count(), 0U);
   }
@@ -162,7 +170,8 @@ TEST_F(Flow, GoalInsideAnObstacleFailsWithTheGridReason) {
   ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
   run(40);
   EXPECT_EQ(agenda->failed, 1);
-  EXPECT_EQ(agenda->last_failure.rfind("goal closer than the chair's half width to an obstacle", 0), 0U)
+  EXPECT_EQ(agenda->last_failure.rfind("goal closer than the chair's half width to an obstacle", 0),
+            0U)
       << agenda->last_failure;
   EXPECT_EQ(planner->planner_counters().grid_failures, 1U);
   EXPECT_EQ(drive.starts, 0);
@@ -231,6 +240,54 @@ TEST_F(TwoRoutes, CancelWhileThePersonIsAskedWithdrawsTheProposal) {
   EXPECT_EQ(person.withdrawn, 1);
   EXPECT_EQ(sent(*planner, Performative::kCancel), 1U);  // to the Manipulation Agent
   expect_nothing_left();
+}
+
+}  // namespace
+}  // namespace marca::agents::flowtest
+
+namespace marca::agents::flowtest {
+namespace {
+
+// The map knows nothing between the corridor and the meeting room (a band of
+// unknown cells right across, SLAM's -1): the only route crosses unmapped
+// space, so the person is asked before the chair goes there.
+struct ThroughUnknown : Flow {
+  void SetUp() override {
+    Flow::SetUp();
+    for (std::uint32_t row = 28; row < 34; ++row) {
+      for (std::uint32_t col = 0; col < 80; ++col)
+        cells[std::size_t{row} * 80 + col] = world::GridView::kUnknown;
+    }
+    ASSERT_EQ(planner->configure_grid(), planner::GridStatus::kOk);
+  }
+};
+
+TEST_F(ThroughUnknown, TheOnlyRouteThroughUnmappedSpaceIsTakenOnlyWhenThePersonSaysYes) {
+  person.answer = hal::hmi::ReplyKind::kDone;  // yes to the route, and the critical door opened
+  ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
+  run(80);
+  EXPECT_EQ(planner->planner_counters().unknown_asks, 1U) << planner->last_failure();
+  EXPECT_EQ(to_string(planner->stage()), "idle") << agenda->last_failure;
+  ASSERT_GE(person.count, 1U);
+  EXPECT_EQ(person.prompts[0].kind, hal::hmi::PromptKind::kConfirmRoute);
+  EXPECT_EQ(agenda->achieved, 1);
+  EXPECT_GE(drive.starts, 1);
+  expect_nothing_left();
+}
+
+TEST_F(ThroughUnknown, ANoFailsTheTaskWithTheReasonAndNothingMoves) {
+  person.answer = hal::hmi::ReplyKind::kRefused;
+  ASSERT_NE(agenda->desire(task.root()), cas::kNoTerm);
+  run(80);
+  EXPECT_EQ(planner->planner_counters().unknown_asks, 1U);
+  EXPECT_EQ(planner->planner_counters().unknown_declined, 1U);
+  EXPECT_EQ(agenda->failed, 1);
+  EXPECT_EQ(agenda->last_failure,
+            "the only route crosses unmapped space and the person declined it");
+  EXPECT_EQ(drive.starts, 0);
+  EXPECT_EQ(planner->stage(), planner::PlannerStage::kIdle);
+  EXPECT_EQ(planner->subgoal_count(), 0U);
+  EXPECT_EQ(seq->plan(), cas::kNoTerm);
 }
 
 }  // namespace
