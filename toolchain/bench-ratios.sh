@@ -29,8 +29,9 @@ python3 - "$out" <<'PY'
 import json, sys
 runs = json.load(open(sys.argv[1]))["benchmarks"]
 med = {}
+one = not any(b.get("aggregate_name") for b in runs)  # --repetitions 1: the single runs
 for b in runs:
-    if b.get("aggregate_name") != "median":
+    if b.get("aggregate_name") != "median" and not (one and b.get("run_type") == "iteration"):
         continue
     name = b["run_name"].split("/min_time")[0].split("/real_time")[0]
     med[name] = b
