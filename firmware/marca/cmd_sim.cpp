@@ -88,12 +88,19 @@ void add_sim_command(CLI::App& app, Context& ctx) {
     const simrun::MissionSummary& s = r.summary;
     if (o.realtime && !o.quiet) std::printf("%s\n", s.timing_text.c_str());
     if (!o.quiet) {
+      const simrun::LocalisationError& loc = s.localisation;
+      char located[128] = "never localised";
+      if (loc.samples > 0) {
+        std::snprintf(located, sizeof located,
+                      "localisation error %.3f m rms, %.3f m / %.3f rad max", loc.rms_error_m,
+                      loc.max_error_m, loc.max_heading_error_rad);
+      }
       std::printf(
           "%s: %s after %.1f s simulated (%.2f s wall, %.0fx real time), %.1f m, %llu collisions, "
-          "min clearance %.2f m\n",
+          "min clearance %.2f m, %s\n",
           s.scenario.c_str(), s.stop_reason.c_str(), s.sim_time_s, s.wall_time_s,
           s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0, s.distance_m,
-          static_cast<unsigned long long>(s.collisions), s.min_clearance_m);
+          static_cast<unsigned long long>(s.collisions), s.min_clearance_m, located);
       for (const auto& f : s.faults) {
         std::printf("  fault %s at %.1f s: %s\n", f.kind.c_str(), f.at_s,
                     f.stopped ? f.reaction.c_str() : "no stop");

@@ -1,5 +1,5 @@
 // Laser scan simulation: per beam, the nearest of the static hit (grid DDA)
-// and the dynamic hit (ODE ray against doors and people), plus noise.
+// and the dynamic hit (ODE ray against doors, obstacles and people), plus noise.
 #include "marca/sim/laser.hpp"
 
 #include <algorithm>

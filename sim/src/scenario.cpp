@@ -2,7 +2,10 @@
 #include "marca/sim/scenario.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "marca/maps/yaml_util.hpp"
@@ -63,7 +66,103 @@ double time_field(const detail::YamlDoc& doc, const YAML::Node& item, const char
   return t;
 }
 
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+// Boxes thinner than this are no obstacle the laser or the contact solver
+// would reliably meet (and no real cart or box).
+constexpr double kMinObstacleSideM = 0.05;
+
+StaticObstacle parse_obstacle(const detail::YamlDoc& doc, const YAML::Node& item,
+                              double duration_s) {
+  doc.only_keys(item, {"name", "box", "from_s", "until_s"}, "an obstacle");
+  StaticObstacle o;
+  o.name = doc.text(item, "name");
+  o.line = doc.line_of(item);
+  const YAML::Node box = doc.need(item, "box");
+  std::array<double, 4> v{};
+  bool numbers = box.IsSequence() && box.size() == 4;
+  for (std::size_t i = 0; numbers && i < v.size(); ++i) numbers = detail::as_number(box[i], v[i]);
+  if (!numbers)
+    doc.fail(box, "'box' must be a sequence of 4 numbers [x0, y0, x1, y1] (map frame, metres)");
+  if (!(v[2] > v[0])) {
+    doc.fail(box, "'box' [x0, y0, x1, y1] needs x1 > x0 (got x0 = " + num(v[0]) +
+                      ", x1 = " + num(v[2]) + ")");
+  }
+  if (!(v[3] > v[1])) {
+    doc.fail(box, "'box' [x0, y0, x1, y1] needs y1 > y0 (got y0 = " + num(v[1]) +
+                      ", y1 = " + num(v[3]) + ")");
+  }
+  if (v[2] - v[0] < kMinObstacleSideM || v[3] - v[1] < kMinObstacleSideM) {
+    doc.fail(box, "'box' must be at least " + num(kMinObstacleSideM) + " m on each side (got " +
+                      num(v[2] - v[0]) + " x " + num(v[3] - v[1]) + " m)");
+  }
+  o.min = {v[0], v[1]};
+  o.max = {v[2], v[3]};
+  if (item["from_s"].IsDefined()) o.from_s = time_field(doc, item, "from_s", duration_s);
+  if (item["until_s"].IsDefined()) {
+    o.until_s = time_field(doc, item, "until_s", duration_s);
+    if (!(o.until_s > o.from_s)) {
+      doc.fail(item["until_s"], "'until_s' (" + num(o.until_s) + " s) must be after 'from_s' (" +
+                                    num(o.from_s) + " s)");
+    }
+  }
+  return o;
+}
+
+// Whether the chair's footprint at `at` and the box overlap or touch
+// (separating axes: the box's two and the chair's two).
+bool footprint_meets_box(Pose2 at, const ChairFootprint& c, const StaticObstacle& o) {
+  const double cs = std::cos(at.theta_rad);
+  const double sn = std::sin(at.theta_rad);
+  const double hw = 0.5 * c.width_m;
+  const std::array<Point2, 4> chair{
+      {{at.x_m + cs * c.front_m - sn * hw, at.y_m + sn * c.front_m + cs * hw},
+       {at.x_m - cs * c.rear_m - sn * hw, at.y_m - sn * c.rear_m + cs * hw},
+       {at.x_m - cs * c.rear_m + sn * hw, at.y_m - sn * c.rear_m - cs * hw},
+       {at.x_m + cs * c.front_m + sn * hw, at.y_m + sn * c.front_m - cs * hw}}};
+  const std::array<Point2, 4> box{{o.min, {o.max.x_m, o.min.y_m}, o.max, {o.min.x_m, o.max.y_m}}};
+  // Separated along a map axis?
+  double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
+  for (const Point2& p : chair) {
+    x0 = std::min(x0, p.x_m);
+    x1 = std::max(x1, p.x_m);
+    y0 = std::min(y0, p.y_m);
+    y1 = std::max(y1, p.y_m);
+  }
+  if (x1 < o.min.x_m || o.max.x_m < x0 || y1 < o.min.y_m || o.max.y_m < y0) return false;
+  // Along the chair's axes (forward, left), from its origin?
+  double f0 = 1e18, f1 = -1e18, l0 = 1e18, l1 = -1e18;
+  for (const Point2& p : box) {
+    const double dx = p.x_m - at.x_m;
+    const double dy = p.y_m - at.y_m;
+    const double f = cs * dx + sn * dy;
+    const double l = -sn * dx + cs * dy;
+    f0 = std::min(f0, f);
+    f1 = std::max(f1, f);
+    l0 = std::min(l0, l);
+    l1 = std::max(l1, l);
+  }
+  return !(f1 < -c.rear_m || c.front_m < f0 || l1 < -hw || hw < l0);
+}
+
 }  // namespace
+
+std::optional<LoadError> check_start_clear_of_obstacles(const Scenario& s,
+                                                        const ChairFootprint& chair) {
+  for (const StaticObstacle& o : s.obstacles) {
+    if (footprint_meets_box(s.start, chair, o)) {
+      return LoadError{s.file, o.line,
+                       "obstacle '" + o.name + "' overlaps the chair's footprint at the start (" +
+                           num(s.start.x_m) + ", " + num(s.start.y_m) + ", " +
+                           num(s.start.theta_rad) + "): the chair would start inside it"};
+    }
+  }
+  return std::nullopt;
+}
 
 bool parse_command_text(const std::string& text, CommandKind& kind, std::string& target) {
   const std::string t = trim(text);
@@ -93,8 +192,9 @@ Result<Scenario> load_scenario(const std::string& path) {
   try {
     const YAML::Node root = doc.load();
     doc.only_keys(root,
-                  {"name", "description", "map", "places", "start", "goal", "seed", "duration_s", "battery_soc_pct",
-                   "occupant_fatigue", "commands", "people", "doors", "faults"},
+                  {"name", "description", "map", "places", "start", "goal", "seed", "duration_s",
+                   "battery_soc_pct", "occupant_fatigue", "commands", "people", "doors", "faults",
+                   "obstacles"},
                   "the scenario file");
     s.name = doc.text(root, "name");
     s.description = doc.text_or(root, "description", "");
@@ -270,8 +370,23 @@ Result<Scenario> load_scenario(const std::string& path) {
       }
       s.faults.push_back(f);
     }
+
+    const YAML::Node obstacles = doc.sequence_or_empty(root, "obstacles");
+    for (const auto& item : obstacles) {
+      doc.need_map(obstacles, item, "an 'obstacles' entry");
+      StaticObstacle o = parse_obstacle(doc, item, s.duration_s);
+      for (const auto& other : s.obstacles) {
+        if (other.name == o.name)
+          doc.fail(item["name"], "duplicate obstacle name '" + o.name + "'");
+      }
+      s.obstacles.push_back(std::move(o));
+    }
   } catch (const detail::FieldError& e) {
     return e.error;
+  }
+  // A start pose is known now (a start place once resolve_scenario found it).
+  if (s.start_place.empty()) {
+    if (auto e = check_start_clear_of_obstacles(s)) return *e;
   }
   return s;
 }
@@ -295,7 +410,7 @@ std::optional<LoadError> resolve_scenario(Scenario& s, const Places& places) {
       return LoadError{s.file, e.line, "door event: unknown door '" + e.door + "'"};
     }
   }
-  return std::nullopt;
+  return check_start_clear_of_obstacles(s);
 }
 
 Result<ScenarioWorld> load_scenario_world(const std::string& scenario_path, const MapLoadOptions& options) {
@@ -320,6 +435,18 @@ Result<ScenarioWorld> load_scenario_world(const std::string& scenario_path, cons
       if (!free_at(p.path[i])) {
         return LoadError{s->file, p.line,
                          "person '" + p.name + "': path point " + std::to_string(i) + " is not on a free cell of the map"};
+      }
+    }
+  }
+  for (const auto& o : s->obstacles) {
+    for (const Point2 corner :
+         {o.min, Point2{o.max.x_m, o.min.y_m}, o.max, Point2{o.min.x_m, o.max.y_m}}) {
+      int ix = 0;
+      int iy = 0;
+      if (!map->grid.world_to_cell(corner, ix, iy)) {
+        return LoadError{s->file, o.line,
+                         "obstacle '" + o.name + "': box corner (" + num(corner.x_m) + ", " +
+                             num(corner.y_m) + ") is off the map " + s->map_path};
       }
     }
   }

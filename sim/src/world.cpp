@@ -16,6 +16,7 @@ const char* to_string(HitKind k) {
     case HitKind::kWall: return "wall";
     case HitKind::kDoor: return "door";
     case HitKind::kPerson: return "person";
+    case HitKind::kObstacle: return "obstacle";
   }
   return "?";
 }
@@ -23,7 +24,7 @@ const char* to_string(HitKind k) {
 namespace {
 
 // Geom tags (dGeomSetData): what a geom is, as an integer, so a contact names its object.
-enum class Tag : std::uintptr_t { kGround = 1, kChassis, kWheel, kCaster, kStatic, kDoor, kPerson };
+enum class Tag : std::uintptr_t { kGround = 1, kChassis, kWheel, kCaster, kStatic, kDoor, kPerson, kObstacle };
 constexpr std::uintptr_t kTagShift = 24;
 
 void* make_tag(Tag t, std::size_t index) {
@@ -86,12 +87,45 @@ bool segments_intersect(Point2 a, Point2 b, Point2 c, Point2 d) {
   return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0));
 }
 
+// Distance from p to the axis-aligned box lo..hi (0 inside).
+double point_box_distance(Point2 p, Point2 lo, Point2 hi) {
+  const double ox = std::max({lo.x_m - p.x_m, 0.0, p.x_m - hi.x_m});
+  const double oy = std::max({lo.y_m - p.y_m, 0.0, p.y_m - hi.y_m});
+  return std::hypot(ox, oy);
+}
+
+// Distance between the chair's footprint (corners `fp`, at `pose`) and the
+// axis-aligned box lo..hi, 0 when they overlap: for two convex polygons apart
+// it is a corner of one to the other; crossing edges are an overlap too.
+double footprint_box_distance(const std::array<Point2, 4>& fp, Pose2 pose, const ChairParams& c,
+                              Point2 lo, Point2 hi) {
+  const std::array<Point2, 4> box{lo, Point2{hi.x_m, lo.y_m}, hi, Point2{lo.x_m, hi.y_m}};
+  const double hw = 0.5 * c.footprint_width_m;
+  double dist = 1e9;
+  for (std::size_t e = 0; e < 4; ++e) {
+    dist = std::min(dist, point_box_distance(fp[e], lo, hi));
+    dist = std::min(
+        dist, point_rect_distance(box[e], pose, -c.footprint_rear_m, c.footprint_front_m, hw));
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (segments_intersect(fp[e], fp[(e + 1) % 4], box[k], box[(k + 1) % 4])) return 0.0;
+    }
+  }
+  return dist;
+}
+
 }  // namespace
 
 struct DoorBody {
   Door spec;
   dGeomID geom{nullptr};
   bool open{true};
+  bool touching{false};
+};
+
+struct ObstacleBody {
+  StaticObstacle spec;
+  dGeomID geom{nullptr};
+  bool present{false};
   bool touching{false};
 };
 
@@ -145,6 +179,7 @@ struct World::Impl {
   bool touching_static{false};
 
   std::vector<DoorBody> doors;
+  std::vector<ObstacleBody> obstacles;
   std::vector<PersonBody> people;
 
   // Per-step contact scratch.
@@ -154,10 +189,13 @@ struct World::Impl {
   std::vector<Point2> door_point;
   std::vector<std::uint8_t> person_hit;
   std::vector<Point2> person_point;
+  std::vector<std::uint8_t> obstacle_hit;
+  std::vector<Point2> obstacle_point;
 
   ~Impl() {
     for (auto* g : statics) dGeomDestroy(g);
     for (auto& d : doors) dGeomDestroy(d.geom);
+    for (auto& o : obstacles) dGeomDestroy(o.geom);
     for (auto& p : people) {
       dGeomDestroy(p.geom);
       dBodyDestroy(p.body);
@@ -339,9 +377,26 @@ void World::add_person(const PersonScript& person) {
   update_people(time_s_);
 }
 
+void World::add_obstacle(const StaticObstacle& obstacle) {
+  Impl& m = *impl_;
+  ObstacleBody o;
+  o.spec = obstacle;
+  const double lx = obstacle.max.x_m - obstacle.min.x_m;
+  const double ly = obstacle.max.y_m - obstacle.min.y_m;
+  o.geom = dCreateBox(nullptr, lx, ly, 1.0);
+  dGeomSetPosition(o.geom, (obstacle.min.x_m + obstacle.max.x_m) * 0.5,
+                   (obstacle.min.y_m + obstacle.max.y_m) * 0.5, 0.5);
+  dGeomSetData(o.geom, make_tag(Tag::kObstacle, m.obstacles.size()));
+  m.obstacles.push_back(std::move(o));
+  m.obstacle_hit.assign(m.obstacles.size(), 0);
+  m.obstacle_point.assign(m.obstacles.size(), Point2{});
+  update_obstacles();
+}
+
 void World::apply_scenario(const Scenario& scenario) {
   set_chair_pose(scenario.start);
   for (const auto& p : scenario.people) add_person(p);
+  for (const auto& o : scenario.obstacles) add_obstacle(o);
   door_events_ = scenario.door_events;
   std::stable_sort(door_events_.begin(), door_events_.end(),
                    [](const DoorEvent& a, const DoorEvent& b) { return a.at_s < b.at_s; });
@@ -365,6 +420,13 @@ bool World::close_door(const std::string& name) { return set_door(name, DoorStat
 bool World::door_is_open(const std::string& name) const {
   for (const auto& d : impl_->doors) {
     if (d.spec.name == name) return d.open;
+  }
+  return false;
+}
+
+bool World::obstacle_is_present(const std::string& name) const {
+  for (const auto& o : impl_->obstacles) {
+    if (o.spec.name == name) return o.present;
   }
   return false;
 }
@@ -603,6 +665,23 @@ void World::apply_door_events() {
   }
 }
 
+// An obstacle comes at from_s (once the chair's footprint is off its box:
+// nobody puts a cart onto a wheelchair) and goes at until_s. Geoms outside a
+// space are only met when collided by hand, so "there" is this flag.
+void World::update_obstacles() {
+  Impl& m = *impl_;
+  if (m.obstacles.empty()) return;
+  const auto fp = footprint();
+  const Pose2 p = pose();
+  for (auto& o : m.obstacles) {
+    if (!o.spec.present_at(time_s_)) {
+      o.present = false;
+    } else if (!o.present) {
+      o.present = footprint_box_distance(fp, p, config_.chair, o.spec.min, o.spec.max) > 0.0;
+    }
+  }
+}
+
 void World::step(double dt_s) {
   if (!(dt_s > 0.0) || dt_s > 0.1) {  // a bad step size must not blow the model up
     ++rejected_calls_;
@@ -615,6 +694,7 @@ void World::step(double dt_s) {
 
   std::fill(m.door_hit.begin(), m.door_hit.end(), 0);
   std::fill(m.person_hit.begin(), m.person_hit.end(), 0);
+  std::fill(m.obstacle_hit.begin(), m.obstacle_hit.end(), 0);
   m.static_hit = false;
 
   constexpr int kMaxContacts = 8;
@@ -653,6 +733,10 @@ void World::step(double dt_s) {
         case Tag::kPerson:
           m.person_hit[tag_index(b)] = 1;
           m.person_point[tag_index(b)] = p;
+          break;
+        case Tag::kObstacle:
+          m.obstacle_hit[tag_index(b)] = 1;
+          m.obstacle_point[tag_index(b)] = p;
           break;
         default:
           break;
@@ -706,6 +790,15 @@ void World::step(double dt_s) {
   }
   for (auto& d : m.doors) {
     if (!d.open) add_contacts(m.chassis_box, d.geom, c.body_mu, true);
+  }
+  for (auto& o : m.obstacles) {
+    // The chassis' bounding box first: most obstacles are far from the chair.
+    constexpr double kNearM = 0.01;
+    if (!o.present || aabb[1] + kNearM < o.spec.min.x_m || aabb[0] - kNearM > o.spec.max.x_m ||
+        aabb[3] + kNearM < o.spec.min.y_m || aabb[2] - kNearM > o.spec.max.y_m) {
+      continue;
+    }
+    add_contacts(m.chassis_box, o.geom, c.body_mu, true);
   }
   for (auto& p : m.people) add_contacts(m.chassis_box, p.geom, c.body_mu, true);
 
@@ -763,10 +856,15 @@ void World::step(double dt_s) {
   for (std::size_t i = 0; i < m.people.size(); ++i) {
     record(m.person_hit[i] != 0, m.people[i].touching, m.person_point[i], HitKind::kPerson, m.people[i].script.name);
   }
+  for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
+    record(m.obstacle_hit[i] != 0, m.obstacles[i].touching, m.obstacle_point[i], HitKind::kObstacle,
+           m.obstacles[i].spec.name);
+  }
   in_contact_ = any;
   if (any) ++contact_steps_;
 
   apply_door_events();
+  update_obstacles();
   if (config_.clearance_every_steps <= 1 ||
       steps_ % static_cast<std::uint64_t>(config_.clearance_every_steps) == 0) {
     update_clearance();
@@ -867,6 +965,9 @@ double World::clearance_m() const {
     }
     best = std::min(best, std::max(0.0, dist - 0.025));
   }
+  for (const auto& o : m.obstacles) {
+    if (o.present) best = std::min(best, footprint_box_distance(fp, p, c, o.spec.min, o.spec.max));
+  }
   return best;
 }
 
@@ -909,6 +1010,14 @@ double World::cast_ray_dynamic(Point2 from, double angle_rad, double z_m, double
     const Point2 mid{(d.spec.segment[0].x_m + d.spec.segment[1].x_m) * 0.5,
                      (d.spec.segment[0].y_m + d.spec.segment[1].y_m) * 0.5};
     try_geom(d.geom, mid, d.spec.width_m() * 0.5 + 0.05);
+  }
+  for (const auto& o : m.obstacles) {
+    if (!o.present) continue;
+    const Point2 centre{(o.spec.min.x_m + o.spec.max.x_m) * 0.5,
+                        (o.spec.min.y_m + o.spec.max.y_m) * 0.5};
+    try_geom(
+        o.geom, centre,
+        0.5 * std::hypot(o.spec.max.x_m - o.spec.min.x_m, o.spec.max.y_m - o.spec.min.y_m) + 0.01);
   }
   for (const auto& p : m.people) try_geom(p.geom, p.position, p.script.radius_m + 0.01);
   return best;

@@ -1,5 +1,6 @@
 // The ODE chair: kinematics of the differential drive, stopping, collisions
-// with walls, doors and people, clearance, power and determinism.
+// with walls, doors, the scenario's obstacles and people, clearance, power
+// and determinism.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -235,6 +236,86 @@ TEST(Chair, PersonWalkingIntoTheChairIsACollision) {
   EXPECT_EQ(w.collisions()[0].what, "walker");
   // The person reaches the chair's right side (y = 2.65) at 0.5 + (2.65 - 0.25 - 0.5) = 2.4 s.
   EXPECT_NEAR(w.collisions()[0].time_s, 2.4, 0.1);
+}
+
+StaticObstacle obstacle(const char* name, Point2 lo, Point2 hi, double from_s = 0.0,
+                        double until_s = std::numeric_limits<double>::infinity()) {
+  StaticObstacle o;
+  o.name = name;
+  o.min = lo;
+  o.max = hi;
+  o.from_s = from_s;
+  o.until_s = until_s;
+  return o;
+}
+
+TEST(Chair, CollidesWithAnObstacleAndReportsItAndItsClearance) {
+  const Map m = test::box_room(10, 6);
+  World w(m, nullptr);
+  w.set_chair_pose({3, 3, 0});  // the front at x = 3.6
+  w.add_obstacle(obstacle("cart", {5.0, 2.5}, {5.6, 3.5}));
+  EXPECT_TRUE(w.obstacle_is_present("cart"));
+  EXPECT_FALSE(w.obstacle_is_present("no-such-obstacle"));
+  run(w, 0.01);
+  EXPECT_NEAR(w.clearance_m(), 1.4, 1e-3);  // nearer than the walls (2.5 behind, 2.65 aside)
+  EXPECT_NEAR(w.min_clearance_m(), 1.4, 1e-3);
+  drive(w, 4.0, 4.0);
+  run(w, 4.0);
+  ASSERT_EQ(w.collisions().size(), 1u);
+  const Collision& c = w.collisions().front();
+  EXPECT_EQ(c.kind, HitKind::kObstacle);
+  EXPECT_STREQ(to_string(c.kind), "obstacle");
+  EXPECT_EQ(c.what, "cart");
+  EXPECT_NEAR(c.contact.x_m, 5.0, 0.05);  // its near face
+  EXPECT_NEAR(c.chair.x_m, 4.4, 0.05);
+  EXPECT_TRUE(w.in_contact());
+  EXPECT_EQ(w.collision_count(), 1u);
+  EXPECT_LT(w.pose().x_m, 4.45);  // the obstacle holds
+  EXPECT_NEAR(w.min_clearance_m(), 0.0, 0.01);
+}
+
+TEST(Chair, ScenarioObstaclesComeAndGoAtTheirTimes) {
+  const Map m = test::box_room(8, 6);
+  World w(m, nullptr);
+  Scenario s;
+  s.start = {2, 3, 0};  // the rear 1.5 m from the wall behind, the front at x = 2.6
+  s.obstacles.push_back(obstacle("box", {4.0, 2.5}, {4.5, 3.5}, 0.5, 1.5));
+  w.apply_scenario(s);
+  EXPECT_FALSE(w.obstacle_is_present("box"));
+  EXPECT_NEAR(w.clearance_m(), 1.5, 0.03);
+  run(w, 0.499);
+  EXPECT_FALSE(w.obstacle_is_present("box"));
+  run(w, 0.002);
+  EXPECT_TRUE(w.obstacle_is_present("box"));
+  EXPECT_NEAR(w.clearance_m(), 1.4, 1e-3);
+  run(w, 0.998);
+  EXPECT_TRUE(w.obstacle_is_present("box"));
+  run(w, 0.002);
+  EXPECT_FALSE(w.obstacle_is_present("box"));
+  EXPECT_NEAR(w.clearance_m(), 1.5, 0.03);
+  // Gone, it is no obstacle: the chair drives through where it stood.
+  drive(w, 4.0, 4.0);
+  run(w, 4.0);
+  EXPECT_GT(w.pose().x_m, 4.6);
+  EXPECT_TRUE(w.collisions().empty());
+}
+
+TEST(Chair, AnObstacleDueWhereTheChairStandsComesOnceTheChairHasLeft) {
+  const Map m = test::box_room(10, 6);
+  World w(m, nullptr);
+  Scenario s;
+  s.start = {5, 3, 0};  // the front at x = 5.6
+  s.obstacles.push_back(obstacle("cart", {5.3, 2.8}, {5.5, 3.2}, 0.1));
+  w.apply_scenario(s);
+  run(w, 0.5);
+  EXPECT_FALSE(w.obstacle_is_present("cart"));
+  EXPECT_NEAR(w.pose().x_m, 5.0, 1e-3);  // not pushed away by a box inside it
+  drive(w, -4.0, -4.0);                  // back away
+  run(w, 1.0);
+  EXPECT_LT(w.pose().x_m, 4.6);
+  EXPECT_TRUE(w.obstacle_is_present("cart"));
+  EXPECT_TRUE(w.collisions().empty());
+  EXPECT_GT(w.clearance_m(), 0.05);
 }
 
 TEST(Chair, PeopleFollowTheirScript) {

@@ -1,5 +1,6 @@
 // The simulated laser: exact ranges in a known room, max range, the noise's
-// statistics and determinism, and dynamic bodies (people, doors) in the scan.
+// statistics and determinism, and dynamic bodies (people, doors, the
+// scenario's obstacles) in the scan.
 #include "marca/sim/laser.hpp"
 
 #include <gtest/gtest.h>
@@ -164,6 +165,40 @@ TEST(Laser, ClosedDoorsAreSeenOpenDoorsAreNot) {
   ASSERT_TRUE(w.open_door("door-x"));
   laser.scan(w, 0, scan);
   EXPECT_NEAR(scan.ranges_m[beam(0)], 8.0 - 2.45, 1e-4);
+}
+
+TEST(Laser, AnObstacleIsSeenWhileItIsThere) {
+  const Map m = test::box_room(10, 6);
+  World w(m, nullptr);
+  Scenario s;
+  s.start = {2, 3, 0};  // laser at (2.45, 3)
+  StaticObstacle cart;
+  cart.name = "cart";
+  cart.min = {5.0, 2.6};
+  cart.max = {5.8, 3.4};
+  cart.from_s = 0.5;
+  cart.until_s = 1.0;
+  s.obstacles.push_back(cart);
+  w.apply_scenario(s);
+  Laser laser(exact());
+  hal::LaserScan scan;
+  laser.scan(w, 0, scan);
+  EXPECT_FALSE(w.obstacle_is_present("cart"));
+  EXPECT_NEAR(scan.ranges_m[beam(0)], 10.0 - 2.45, 1e-4);  // not there yet: the far wall
+  for (int i = 0; i < 600; ++i) w.step();
+  ASSERT_TRUE(w.obstacle_is_present("cart"));
+  laser.scan(w, 0, scan);
+  EXPECT_NEAR(scan.ranges_m[beam(0)], 5.0 - 2.45, 2e-3);  // its near face
+  // Its width: 0.4 m either side at 2.55 m is 8.9 degrees.
+  EXPECT_NEAR(scan.ranges_m[beam(8)], 2.55 / std::cos(8.0 * M_PI / 180.0), 2e-3);
+  EXPECT_NEAR(scan.ranges_m[beam(-8)], 2.55 / std::cos(8.0 * M_PI / 180.0), 2e-3);
+  EXPECT_GT(scan.ranges_m[beam(10)], 7.0f);
+  EXPECT_GT(scan.ranges_m[beam(-10)], 7.0f);
+  // Gone at until_s.
+  for (int i = 0; i < 500; ++i) w.step();
+  EXPECT_FALSE(w.obstacle_is_present("cart"));
+  laser.scan(w, 0, scan);
+  EXPECT_NEAR(scan.ranges_m[beam(0)], 10.0 - 2.45, 2e-3);
 }
 
 TEST(Laser, DefaultWorldScanFromTheLab) {

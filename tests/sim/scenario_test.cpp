@@ -72,6 +72,42 @@ faults:
   EXPECT_EQ(s->faults[5].target, FaultTarget::kLaser);
 }
 
+TEST(Scenario, ParsesObstacles) {
+  TempDir d;
+  const auto s = load_scenario(d.write("s.yaml", kHead + R"(obstacles:
+  - { name: cart, box: [3.0, 1.5, 3.6, 2.1] }
+  - name: box
+    box: [5, 5, 5.5, 5.4]
+    from_s: 10
+    until_s: 20.5
+)"));
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  ASSERT_EQ(s->obstacles.size(), 2u);
+  const StaticObstacle& cart = s->obstacles[0];
+  EXPECT_EQ(cart.name, "cart");
+  EXPECT_EQ(cart.line, 7);
+  EXPECT_DOUBLE_EQ(cart.min.x_m, 3.0);
+  EXPECT_DOUBLE_EQ(cart.min.y_m, 1.5);
+  EXPECT_DOUBLE_EQ(cart.max.x_m, 3.6);
+  EXPECT_DOUBLE_EQ(cart.max.y_m, 2.1);
+  // Defaults: there for the whole run.
+  EXPECT_DOUBLE_EQ(cart.from_s, 0.0);
+  EXPECT_TRUE(cart.present_at(0.0));
+  EXPECT_TRUE(cart.present_at(1e6));
+  const StaticObstacle& box = s->obstacles[1];
+  EXPECT_EQ(box.line, 8);
+  EXPECT_DOUBLE_EQ(box.from_s, 10.0);
+  EXPECT_DOUBLE_EQ(box.until_s, 20.5);
+  EXPECT_FALSE(box.present_at(9.99));
+  EXPECT_TRUE(box.present_at(10.0));
+  EXPECT_TRUE(box.present_at(20.49));
+  EXPECT_FALSE(box.present_at(20.5));
+  // None given: none.
+  const auto none = load_scenario(d.write("s.yaml", kHead));
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->obstacles.empty());
+}
+
 TEST(Scenario, CommandText) {
   CommandKind k{};
   std::string t;
@@ -119,6 +155,45 @@ TEST(Scenario, ErrorsNameFileLineAndProblem) {
       {kHead + "occupant_fatigue: 1.5\n", "s.yaml:6: 'occupant_fatigue' must be in 0..1"},
       {kHead + "occupant_fatigue: -0.1\n", "s.yaml:6: 'occupant_fatigue' must be in 0..1"},
       {kHead + "seed: -3\n", "'seed' must be a non-negative integer"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 1, 2, 2] }\n",
+       "s.yaml:7: 'box' [x0, y0, x1, y1] needs x1 > x0 (got x0 = 3, x1 = 2)"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 1, 3, 2] }\n",
+       "s.yaml:7: 'box' [x0, y0, x1, y1] needs x1 > x0"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 1.5] }\n",
+       "s.yaml:7: 'box' [x0, y0, x1, y1] needs y1 > y0 (got y0 = 2, y1 = 1.5)"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4] }\n",
+       "s.yaml:7: 'box' must be a sequence of 4 numbers [x0, y0, x1, y1]"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, wide] }\n",
+       "'box' must be a sequence of 4 numbers"},
+      {kHead + "obstacles:\n  - { name: cart, box: 3 }\n", "'box' must be a sequence of 4 numbers"},
+      {kHead + "obstacles:\n  - { name: pole, box: [3, 2, 3.01, 3] }\n",
+       "s.yaml:7: 'box' must be at least 0.05 m on each side (got 0.01 x 1 m)"},
+      {kHead + "obstacles:\n  - { name: cart }\n", "s.yaml:7: missing required field 'box'"},
+      {kHead + "obstacles:\n  - { box: [3, 2, 4, 3] }\n",
+       "s.yaml:7: missing required field 'name'"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 3], height_m: 1 }\n",
+       "s.yaml:7: unknown field 'height_m' in an obstacle (expected one of: name, box, from_s, "
+       "until_s)"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 3], from_s: 101 }\n",
+       "s.yaml:7: 'from_s' = 101.000000 s is after the end of the run"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 3], until_s: -1 }\n",
+       "'until_s' must be >= 0"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 3], from_s: 5, until_s: 5 }\n",
+       "s.yaml:7: 'until_s' (5 s) must be after 'from_s' (5 s)"},
+      {kHead + "obstacles:\n  - { name: cart, box: [3, 2, 4, 3] }\n  - { name: cart, box: [5, 2, "
+               "6, 3] }\n",
+       "s.yaml:8: duplicate obstacle name 'cart'"},
+      {kHead + "obstacles:\n  - not a map\n", "s.yaml:7: an 'obstacles' entry must be a map"},
+      {kHead + "obstacles: { name: cart }\n",
+       "s.yaml:6: 'obstacles' must be a sequence (a YAML list)"},
+      // kHead starts the chair at [1, 2, 0.5]: its footprint reaches about
+      // (1.35, 2.6) ahead-left; a box there is one the chair would start in.
+      {kHead + "obstacles:\n  - { name: far, box: [8, 8, 9, 9] }\n  - { name: cart, box: [1.2, "
+               "2.2, 1.6, 2.8] }\n",
+       "s.yaml:8: obstacle 'cart' overlaps the chair's footprint at the start (1, 2, 0.5)"},
+      // ... and one across it.
+      {kHead + "obstacles:\n  - { name: rail, box: [-3, 1.9, 5, 2.1] }\n",
+       "s.yaml:7: obstacle 'rail' overlaps the chair's footprint at the start"},
       {kHead + "wind: strong\n", "s.yaml:6: unknown field 'wind' in the scenario file"},
       {"name: t\nmap: m\nplaces: p\nstart: [1, 2]\nduration_s: 10\n", "s.yaml:4: 'start' must be a sequence of 3 numbers"},
       {"name: t\nmap: m\nplaces: p\nstart: [1, 2, 0]\nduration_s: 0\n", "s.yaml:5: 'duration_s' must be in (0, 86400]"},
@@ -157,6 +232,60 @@ TEST(Scenario, ResolveChecksNamesAgainstPlaces) {
   ASSERT_TRUE(s.ok());
   EXPECT_FALSE(resolve_scenario(*s, *places).has_value());
   EXPECT_DOUBLE_EQ(s->start.x_m, places->find_place("kitchen")->pose.x_m);
+
+  // A start place: the obstacles are checked once it is resolved (the kitchen
+  // is at (35.5, 6.0) facing -y: the chair's front reaches y = 5.4).
+  const std::string kitchen =
+      "name: t\nmap: m\nplaces: p\nstart: kitchen\nduration_s: 10\nobstacles:\n";
+  s = load_scenario(
+      d.write("s.yaml", kitchen + "  - { name: bin, box: [35.4, 5.0, 35.6, 5.5] }\n"));
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  e = resolve_scenario(*s, *places);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NE(e->message().find("s.yaml:7: obstacle 'bin' overlaps the chair's footprint at the "
+                              "start (35.5, 6, -1.5708)"),
+            std::string::npos)
+      << e->message();
+  s = load_scenario(
+      d.write("s.yaml", kitchen + "  - { name: bin, box: [35.4, 5.0, 35.6, 5.35] }\n"));
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  e = resolve_scenario(*s, *places);
+  EXPECT_FALSE(e.has_value()) << e->message();
+}
+
+// The start check is exact on the footprint (0.6 m ahead of the axle, 0.5 m
+// behind, 0.7 m wide), whatever the heading.
+TEST(Scenario, ObstaclesJustClearOfTheStartFootprintAreFine) {
+  TempDir d;
+  struct Case {
+    const char* start;
+    const char* box;
+    bool meets;
+  };
+  const std::vector<Case> cases = {
+      {"[5, 5, 0]", "[5.61, 4, 6, 6]", false},  // ahead: the front at x = 5.6
+      {"[5, 5, 0]", "[5.59, 4, 6, 6]", true},
+      {"[5, 5, 0]", "[4, 4, 4.49, 6]", false},  // behind: the rear at x = 4.5
+      {"[5, 5, 0]", "[4, 4, 4.51, 6]", true},
+      {"[5, 5, 0]", "[4, 5.36, 6, 6]", false},  // left: y = 5.35
+      {"[5, 5, 0]", "[4, 5.34, 6, 6]", true},
+      {"[5, 5, 1.5708]", "[4, 5.61, 6, 6]", false},  // facing +y: the front at y = 5.6
+      {"[5, 5, 1.5708]", "[4, 5.59, 6, 6]", true},
+      {"[5, 5, 1.5708]", "[5.36, 4, 6, 6]", false},  // its right side at x = 5.35
+      {"[5, 5, 1.5708]", "[5.34, 4, 6, 6]", true},
+      // Facing 45 degrees the front edge runs from (5.177, 5.672) to (5.672,
+      // 5.177), along x + y = 10.85: a small box beyond it is clear, one
+      // across it is not.
+      {"[5, 5, 0.7854]", "[5.6, 5.6, 5.7, 5.7]", false},
+      {"[5, 5, 0.7854]", "[5.3, 5.3, 5.4, 5.4]", true},
+  };
+  for (const Case& c : cases) {
+    const std::string body = std::string("name: t\nmap: m\nplaces: p\nstart: ") + c.start +
+                             "\nduration_s: 10\nobstacles:\n  - { name: b, box: " + c.box + " }\n";
+    const auto s = load_scenario(d.write("s.yaml", body));
+    EXPECT_EQ(s.ok(), !c.meets) << "start " << c.start << ", box " << c.box
+                                << (s.ok() ? std::string() : ": " + s.error().message());
+  }
 }
 
 TEST(Scenario, ShippedScenariosLoadAndResolve) {
@@ -204,6 +333,18 @@ TEST(Scenario, LoadScenarioWorldChecksEverythingTogether) {
       d.write("s.yaml", head + "start: lab\npeople:\n  - { name: ghost, path: [[8, 8], [8, 10.0]] }\n"));
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message().find("s.yaml:7: person 'ghost': path point 1 is not on a free cell"), std::string::npos)
+      << r.error().message();
+  r = load_scenario_world(d.write(
+      "s.yaml", head + "start: lab\nobstacles:\n  - { name: cart, box: [12, 8, 12.5, 8.6] }\n"));
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->scenario.obstacles.size(), 1u);
+  r = load_scenario_world(d.write(
+      "s.yaml",
+      head + "start: lab\nobstacles:\n  - { name: cart, box: [40, 8, 42, 8.6] }\n"));  // 41 m wide
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(
+      r.error().message().find("s.yaml:7: obstacle 'cart': box corner (42, 8) is off the map"),
+      std::string::npos)
       << r.error().message();
   r = load_scenario_world(d.write("s.yaml", "name: t\nmap: nope.yaml\nplaces: p.yaml\nstart: lab\nduration_s: 10\n"));
   ASSERT_FALSE(r.ok());

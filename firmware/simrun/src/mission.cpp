@@ -198,6 +198,11 @@ class Mission {
         res.error = "the executive refused a cycle";
         return;
       }
+      // The World Modeller's estimate of this cycle against the true pose
+      // (the simulator stands at the cycle's start, where the snapshot was read).
+      const agents::world_modeller::PoseEstimate est = tm.world_modeller().pose();
+      if (est.quality != agents::world_modeller::PoseQuality::kNotLocalised)
+        sample_localisation(est.pose.x_m, est.pose.y_m, est.pose.theta_rad);
       // The planner lane, between cycles: deterministic in lockstep (marca-fw
       // gives it a thread of its own).
       tm.step_planner(clock.now_ns());
@@ -457,6 +462,18 @@ class Mission {
     book_.observe(to_s(sim_->now_ns - t0_ns_), ctl, *sim_, summary_.faults);
   }
 
+  // One localised estimate against the simulator's true pose now.
+  void sample_localisation(double x_m, double y_m, double theta_rad) {
+    const sim::Pose2 truth = sim_->world.pose();
+    const double e = std::hypot(x_m - truth.x_m, y_m - truth.y_m);
+    const double h = std::fabs(std::remainder(theta_rad - truth.theta_rad, 2.0 * M_PI));
+    LocalisationError& l = summary_.localisation;
+    l.max_error_m = std::max(l.max_error_m, e);
+    l.max_heading_error_rad = std::max(l.max_heading_error_rad, h);
+    localisation_sq_sum_m2_ += e * e;
+    ++l.samples;
+  }
+
   template <typename Ctl>
   void handle_latched(Ctl& ctl) {
     const bool stopped = ctl.safety().stopped();
@@ -525,6 +542,9 @@ class Mission {
   void finish(MissionResult& res) {
     book_.finish(summary_.faults);
     fill_world_summary(*sim_, t0_ns_, end_sim_ns_, summary_);
+    LocalisationError& loc = summary_.localisation;
+    if (loc.samples > 0)
+      loc.rms_error_m = std::sqrt(localisation_sq_sum_m2_ / static_cast<double>(loc.samples));
     if (summary_.stop_reason.empty()) summary_.stop_reason = "duration";
     summary_.remaining_route_m =
         summary_.arrived ? 0.0 : route_left(in_, field_, {summary_.final_x_m, summary_.final_y_m});
@@ -586,6 +606,8 @@ class Mission {
   std::int64_t next_reset_ns_{0};
   std::uint64_t resets_asked_{0};
   std::string route_csv_;
+  double localisation_sq_sum_m2_{0.0};
+  std::uint32_t published_pose_seq_{0};  // real time: the last PublishedPose sampled
 };
 
 // ---------------------------------------------------------------------------
@@ -678,6 +700,18 @@ void Mission::run_realtime(MissionResult& res) {
     }
     const bool drives_stopped = drive_stopped_itself(sim_->devices);
     observe_sim(CtlView{});
+    // The World Modeller's estimate, as the loop publishes it each cycle it is
+    // localised (a seqlock: this thread may read it), against the true pose.
+    {
+      double x = 0.0;
+      double y = 0.0;
+      double th = 0.0;
+      std::uint32_t seq = 0;
+      if (tm.status().pose.read(x, y, th, seq) && seq != published_pose_seq_) {
+        published_pose_seq_ = seq;
+        sample_localisation(x, y, th);
+      }
+    }
     drain_acl(tm, to_s(t));  // the tap rings: one consumer, this thread
     const char* skill = "idle";
     const hal::JoystickState& js = sim_->devices.user_input().joystick();
@@ -805,6 +839,12 @@ MissionResult run_mission(const MissionOptions& options) {
   Inputs in;
   if (!load_inputs(options, in, res.error)) {
     res.exit_code = 2;
+    return res;
+  }
+  // --start or the caller's tweak may have moved the chair onto an obstacle.
+  if (auto e = sim::check_start_clear_of_obstacles(in.scenario)) {
+    res.exit_code = 2;
+    res.error = e->message();
     return res;
   }
   try {

@@ -77,6 +77,10 @@ std::string format_summary_json(const MissionSummary& s) {
   j["distance_m"] = round_to(s.distance_m, 3);
   j["path_length_m"] = round_to(s.path_length_m, 3);
   j["min_clearance_m"] = round_to(s.min_clearance_m, 3);
+  j["localisation"] = {{"max_error_m", round_to(s.localisation.max_error_m, 4)},
+                       {"rms_error_m", round_to(s.localisation.rms_error_m, 4)},
+                       {"max_heading_error_rad", round_to(s.localisation.max_heading_error_rad, 4)},
+                       {"samples", s.localisation.samples}};
   j["human_interventions"] = s.human_interventions;
   auto skills = nlohmann::ordered_json::object();
   for (const auto& [name, t] : s.skill_time_s) skills[name] = round_to(t, 3);

@@ -101,6 +101,76 @@ TEST(SimRunner, DefaultMissionArrivesWithoutCollisions) {
   EXPECT_NE(acl.find(":X-timestamp 2026"), std::string::npos);
 }
 
+// The World Modeller's particle filter against the simulator's true pose:
+// every localised cycle of the mission (10 ms), within the localiser's
+// accuracy on the default world.
+TEST(SimRunner, TheSummaryReportsTheLocalisationError) {
+  const std::string dir = out_dir("localisation");
+  const MissionResult r =
+      run_mission(options(std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/default.yaml", dir));
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const nlohmann::json s = summary(dir);
+  ASSERT_TRUE(s.contains("localisation")) << s.dump(2);
+  const nlohmann::json& l = s["localisation"];
+  for (const char* key : {"max_error_m", "rms_error_m", "max_heading_error_rad", "samples"}) {
+    EXPECT_TRUE(l.contains(key)) << key << " missing in " << l.dump();
+  }
+  const double rms = l["rms_error_m"].get<double>();
+  const double max = l["max_error_m"].get<double>();
+  EXPECT_GT(l["samples"].get<std::uint64_t>(), 1000u) << l.dump();
+  EXPECT_GT(rms, 0.0) << l.dump();
+  EXPECT_LE(rms, max) << l.dump();
+  EXPECT_LT(max, 0.15) << l.dump();
+  EXPECT_GT(l["max_heading_error_rad"].get<double>(), 0.0) << l.dump();
+  EXPECT_LT(l["max_heading_error_rad"].get<double>(), 0.2) << l.dump();
+  // At most one sample per controller cycle.
+  EXPECT_LE(l["samples"].get<std::uint64_t>(), s["cycles"].get<std::uint64_t>());
+  // The returned summary is the file's.
+  EXPECT_EQ(r.summary.localisation.samples, l["samples"].get<std::uint64_t>());
+}
+
+// The default mission with a box the map does not have in corridor-1, against
+// its south wall where the chair would drive: the laser sees it, the agents
+// drive around it, and it counts in the clearance (0.23 m without it).
+std::string obstacle_scenario(const std::string& dir, const std::string& obstacles) {
+  fs::create_directories(dir);
+  const std::string lab = std::string(MARCA_SOURCE_DIR) + "/sim/worlds/lab/";
+  const std::string path = dir + "/obstacle.yaml";
+  std::ofstream(path)
+      << "name: obstacle\nmap: " << lab << "lab.yaml\nplaces: " << lab
+      << "places.yaml\nstart: [8.0, 8.0, 0.0]\ngoal: \"Ana's office\"\nseed: 42\nduration_s: "
+         "240\nobstacles:\n"
+      << obstacles;
+  return path;
+}
+
+TEST(SimRunnerScenario, AnObstacleTheMapDoesNotHaveIsDrivenAroundAndCountsInTheClearance) {
+  const std::string dir = out_dir("obstacle");
+  const std::string scen =
+      obstacle_scenario(dir + "-in", "  - { name: box, box: [18.0, 10.1, 18.5, 10.7] }\n");
+  const MissionResult r = run_mission(options(scen, dir));
+  ASSERT_EQ(r.exit_code, 0) << r.error;
+  const nlohmann::json s = summary(dir);
+  EXPECT_TRUE(s["arrived"].get<bool>()) << s.dump(2);
+  EXPECT_EQ(s["collisions"], 0) << s["collision_events"].dump();
+  EXPECT_GT(s["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_LT(s["min_clearance_m"].get<double>(), 0.15) << "the box is not in the clearance";
+}
+
+TEST(SimRunner, AStartMovedOntoAnObstacleIsBadInputExit2) {
+  const std::string dir = out_dir("obstacle_start");
+  const std::string scen =
+      obstacle_scenario(dir + "-in", "  - { name: cart, box: [12.0, 10.5, 12.5, 11.0] }\n");
+  MissionOptions o = options(scen, dir);
+  o.start = marca::sim::Pose2{12.0, 11.0, 0.0};
+  const MissionResult r = run_mission(o);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.error.find("obstacle.yaml:9: obstacle 'cart' overlaps the chair's footprint at the "
+                         "start (12, 11, 0)"),
+            std::string::npos)
+      << r.error;
+}
+
 // The paper's Figure 8: "stop" during the second elementary action. The
 // cancel chains Agenda -> Planner -> Plan Sequencer -> Navigational, the chair
 // stops and nothing of the task remains in any SKB.

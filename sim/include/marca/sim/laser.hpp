@@ -1,6 +1,7 @@
 // The simulated 2-D laser scanner: 270 degree field of view, range noise from
 // a seeded generator, mounted on the chair. Static walls are cast against the
-// occupancy grid (DDA), doors and people against their ODE geoms.
+// occupancy grid (DDA), doors, the scenario's obstacles and people against
+// their ODE geoms.
 #pragma once
 
 #include <cstdint>

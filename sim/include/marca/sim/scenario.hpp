@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,6 +39,34 @@ struct PersonScript {
   bool yields{false};
   std::vector<Point2> path;
   int line{0};
+};
+
+// A static object the map does not know (a cart left in a doorway, a box in a
+// corridor): an axis-aligned box in the map frame, 1 m tall, there from
+// from_s until until_s (the world's clock, like door events and people). The
+// laser sees it and the chair collides with it; the map (so the planner, the
+// localiser's likelihood field and the people's idea of the walls) does not
+// have it.
+struct StaticObstacle {
+  std::string name;
+  Point2 min{};  // [x0, y0]
+  Point2 max{};  // [x1, y1]: x1 > x0, y1 > y0
+  double from_s{0.0};
+  double until_s{std::numeric_limits<double>::infinity()};  // default: never goes
+  int line{0};
+  // Within [from_s, until_s), to the world's step tolerance.
+  [[nodiscard]] bool present_at(double t_s) const {
+    return t_s + 1e-9 >= from_s && t_s + 1e-9 < until_s;
+  }
+};
+
+// The simulated chair's outline in its own frame (origin at the midpoint of
+// the drive axle, x forward): ChairParams' defaults (world.hpp), and the
+// footprint check_start_clear_of_obstacles() keeps free at the start.
+struct ChairFootprint {
+  double front_m{0.60};
+  double rear_m{0.50};
+  double width_m{0.70};
 };
 
 struct DoorEvent {
@@ -96,6 +125,7 @@ struct Scenario {
   std::vector<PersonScript> people;
   std::vector<DoorEvent> door_events;
   std::vector<FaultInjection> faults;
+  std::vector<StaticObstacle> obstacles;
 };
 
 [[nodiscard]] const char* to_string(FaultKind k);
@@ -106,8 +136,17 @@ Result<Scenario> load_scenario(const std::string& path);
 
 // Checks the cross-references against the scenario's places (goal, go-to
 // targets, start place, door events name doors). Fills `start` from the
-// start place when one was named.
+// start place when one was named, then checks the obstacles against it
+// (check_start_clear_of_obstacles).
 std::optional<LoadError> resolve_scenario(Scenario& scenario, const Places& places);
+
+// An error at the obstacle's line when one overlaps the chair's footprint at
+// `scenario.start` (whenever it is there: the chair may still stand at the
+// start when it comes). load_scenario checks a start pose, resolve_scenario
+// a start place; hosts that move the start (marca sim's --start, the
+// experiment's variants) call it again.
+std::optional<LoadError> check_start_clear_of_obstacles(const Scenario& scenario,
+                                                        const ChairFootprint& chair = {});
 
 // Parses "go to <place>", "stop", "cancel" (case-insensitive keywords, the
 // place name kept verbatim). False when the text is none of these.
@@ -122,7 +161,7 @@ struct ScenarioWorld {
 
 // Loads the scenario, its map and places, and checks them together: places
 // against the map, names (resolve_scenario), the start pose and every
-// person's path on free cells of the map.
+// person's path on free cells of the map, every obstacle inside the map.
 Result<ScenarioWorld> load_scenario_world(const std::string& scenario_path, const MapLoadOptions& options = {});
 
 }  // namespace marca::sim

@@ -1,6 +1,7 @@
 // The simulated world: the chair as an ODE multibody (chassis + occupant, two
 // driven wheels on motorised hinges, two casters), the map's static geometry
-// as merged boxes, doors as removable boxes and people as kinematic cylinders
+// as merged boxes, doors as removable boxes, the scenario's obstacles (boxes
+// the map does not have, there for a time) and people as kinematic cylinders
 // on scripted paths. Passive and deterministic: nothing moves unless step()
 // is called, nothing reads a clock, the same calls give the same trajectory.
 #pragma once
@@ -27,9 +28,9 @@ struct ChairParams {
   double wheel_mass_kg{3.0};       // each drive wheel (part of chair_mass_kg)
   double wheel_radius_m{0.17};
   double track_m{0.56};            // distance between the drive wheels' contact points
-  double footprint_front_m{0.60};  // footprint: 1.1 m long, 0.7 m wide
-  double footprint_rear_m{0.50};
-  double footprint_width_m{0.70};
+  double footprint_front_m{ChairFootprint{}.front_m};  // footprint: 1.1 m long, 0.7 m wide
+  double footprint_rear_m{ChairFootprint{}.rear_m};
+  double footprint_width_m{ChairFootprint{}.width_m};
   double body_height_m{0.90};      // collision box, from body_clearance_m up
   double body_clearance_m{0.06};   // gap between floor and the collision box
   double caster_radius_m{0.06};
@@ -52,7 +53,7 @@ struct WorldConfig {
   int clearance_every_steps{5};    // running minimum clearance update period
 };
 
-enum class HitKind : std::uint8_t { kWall, kDoor, kPerson };
+enum class HitKind : std::uint8_t { kWall, kDoor, kPerson, kObstacle };
 [[nodiscard]] const char* to_string(HitKind k);
 
 // One collision: the first step of a contact between the chair and one object
@@ -62,7 +63,7 @@ struct Collision {
   Point2 contact{};   // map frame
   Pose2 chair{};      // chair pose at that moment
   HitKind kind{HitKind::kWall};
-  std::string what;   // "wall", the door's or the person's name
+  std::string what;   // "wall", the door's, the person's or the obstacle's name
 };
 
 struct Twist {
@@ -92,8 +93,13 @@ class World {
   void set_chair_pose(Pose2 pose);
   // Adds the scenario's people; each is a kinematic cylinder on its path.
   void add_person(const PersonScript& person);
-  // Applies a whole scenario: start pose, people. Door events are applied by
-  // step() at their times.
+  // Adds an obstacle the map does not have: a static box 1 m tall, in the
+  // collisions, the clearance and the laser while it is there (from_s until
+  // until_s on time_s(); one due where the chair stands comes once the
+  // chair's footprint has left its box).
+  void add_obstacle(const StaticObstacle& obstacle);
+  // Applies a whole scenario: start pose, people, obstacles. Door events are
+  // applied by step() at their times.
   void apply_scenario(const Scenario& scenario);
 
   // Doors. False when there is no such door.
@@ -103,6 +109,8 @@ class World {
   [[nodiscard]] bool door_is_open(const std::string& name) const;
   // The automatic door opener: opens only doors fitted with one.
   bool trigger_door_opener(const std::string& name);
+  // Whether the obstacle is there now (false when there is no such obstacle).
+  [[nodiscard]] bool obstacle_is_present(const std::string& name) const;
 
   // Motor commands, wheel 0 left / 1 right, + drives the chair forward.
   void set_wheel_velocity(std::size_t wheel, double rad_s);
@@ -126,7 +134,8 @@ class World {
   [[nodiscard]] std::uint64_t collision_count() const { return collision_count_; }  // includes unstored ones
   [[nodiscard]] std::uint64_t contact_steps() const { return contact_steps_; }
   [[nodiscard]] bool in_contact() const { return in_contact_; }
-  // Distance from the chair footprint to the nearest wall, closed door or person.
+  // Distance from the chair footprint to the nearest wall, closed door,
+  // obstacle that is there, or person.
   [[nodiscard]] double clearance_m() const;
   // Distance from the chair footprint to the nearest walking person (1e9 with
   // none): what the occupant watches for (the simulated person's alerts).
@@ -143,14 +152,16 @@ class World {
   [[nodiscard]] std::array<Point2, 4> footprint() const;
   [[nodiscard]] std::vector<Point2> person_positions() const;
 
-  // Nearest hit of a horizontal ray at height z_m against doors and people
-  // (the dynamic bodies); max_range_m when nothing is hit. Used by the laser.
+  // Nearest hit of a horizontal ray at height z_m against doors, obstacles and
+  // people (what the map does not have); max_range_m when nothing is hit.
+  // Used by the laser.
   [[nodiscard]] double cast_ray_dynamic(Point2 from, double angle_rad, double z_m, double max_range_m) const;
 
  private:
   struct Impl;
   void update_people(double t_s);
   void apply_door_events();
+  void update_obstacles();
   void update_clearance();
 
   WorldConfig config_;

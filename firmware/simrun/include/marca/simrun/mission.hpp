@@ -96,6 +96,17 @@ struct CollisionRecord {
   std::string what;
 };
 
+// How well the World Modeller's particle filter tracked the chair: its pose
+// estimate against the simulator's true pose, every controller cycle in
+// which the estimate was localised (quality not kNotLocalised). `marca chair`
+// has no team in its process: samples 0.
+struct LocalisationError {
+  double max_error_m{0.0};  // position
+  double rms_error_m{0.0};
+  double max_heading_error_rad{0.0};  // |heading difference|, wrapped to [0, pi]
+  std::uint64_t samples{0};
+};
+
 struct MissionSummary {
   std::string scenario;
   std::string goal;
@@ -110,6 +121,7 @@ struct MissionSummary {
   double wall_time_s{0.0};
   double distance_m{0.0};
   double min_clearance_m{0.0};
+  LocalisationError localisation{};
   double path_length_m{0.0};  // the runner's grid path
   std::uint64_t human_interventions{0};
   std::vector<std::pair<std::string, double>> skill_time_s;
