@@ -14,3 +14,12 @@ if(TARGET marca::sim_runner)
     add_dependencies(marca_sim_runner_test marca)
   endif()
 endif()
+
+# RealWorld: one mission through each SLAM-like world (sim/worlds/README.md).
+if(TARGET marca::sim_runner)
+  marca_add_gtest(marca_realworld_test SOURCES realworld_test.cpp
+    LIBS marca::sim_runner nlohmann_json::nlohmann_json)
+  if(TARGET marca_realworld_test)
+    target_compile_definitions(marca_realworld_test PRIVATE MARCA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endif()
+endif()
