@@ -5,8 +5,9 @@ add_library(marca_navigational STATIC
   src/pure_pursuit.cpp
   src/factors.cpp
   src/nav_agent.cpp
+  src/local_planner.cpp
 )
 add_library(marca::navigational ALIAS marca_navigational)
 target_include_directories(marca_navigational PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(marca_navigational PUBLIC marca::cas marca::acl marca::hal_api marca::hmi marca::world_types marca::learning)
+target_link_libraries(marca_navigational PUBLIC marca::cas marca::acl marca::hal_api marca::hmi marca::world_types marca::learning marca::planner)
 marca_defaults(marca_navigational STRICT)

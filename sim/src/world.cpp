@@ -145,6 +145,7 @@ struct PersonBody {
   enum class Mode : std::uint8_t { kWalk, kAside, kRetreat };
   Mode mode{Mode::kWalk};
   double aside_target_m{0.0};
+  bool excused{false};  // the chair said "excuse me": step aside at the next update, started or not
 };
 
 struct World::Impl {
@@ -564,7 +565,9 @@ void World::update_people(double t_s) {
             held = true;
           }
           p.waited_s = held ? p.waited_s + dt : 0.0;
-          if (held && p.waited_s >= kStepAsidePatienceS && !distance_.empty()) {
+          const bool asked = p.excused;
+          p.excused = false;
+          if (((held && p.waited_s >= kStepAsidePatienceS) || asked) && !distance_.empty()) {
             const double side = away_side(next);
             const double free = room(next, side);
             if (std::fabs(p.offset_m) > 1e-9) {
@@ -573,6 +576,8 @@ void World::update_people(double t_s) {
               p.mode = PersonBody::Mode::kAside;
               p.aside_target_m = side * p.offset_m > 0.0 ? side * std::max(free, std::fabs(p.offset_m)) : p.offset_m;
             } else if (free >= kRoomToPassM) {
+              // Asked, they stand against the wall even where the chair may
+              // not fit past (it asks because it does not yet; it will see).
               p.mode = PersonBody::Mode::kAside;
               p.aside_target_m = side * free;
             } else {
@@ -924,6 +929,27 @@ std::array<Point2, 4> World::footprint() const {
   const double hw = 0.5 * c.footprint_width_m;
   return {at(c.footprint_front_m, hw), at(-c.footprint_rear_m, hw), at(-c.footprint_rear_m, -hw),
           at(c.footprint_front_m, -hw)};
+}
+
+std::size_t World::excuse_me() {
+  Impl& m = *impl_;
+  if (m.chassis == nullptr) return 0;
+  const dReal* cp = dBodyGetPosition(m.chassis);
+  const dReal* cr = dBodyGetRotation(m.chassis);
+  const double hx = cr[0];
+  const double hy = cr[4];
+  std::size_t heard = 0;
+  for (auto& p : m.people) {
+    if (!p.script.yields) continue;
+    const double dx = p.position.x_m - cp[0];
+    const double dy = p.position.y_m - cp[1];
+    // Within earshot and not behind the chair (the speaker faces forward).
+    if (std::hypot(dx, dy) > 3.0 || dx * hx + dy * hy < -0.3) continue;
+    p.excused = true;
+    ++heard;
+  }
+  excuses_heard_ += static_cast<std::uint32_t>(heard);
+  return heard;
 }
 
 std::vector<Point2> World::person_positions() const {

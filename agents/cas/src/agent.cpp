@@ -246,6 +246,30 @@ void CasAgent::maybe_reselect() noexcept {
   active_.unit = c.unit;
 }
 
+bool CasAgent::switch_unit(const SkillUnit& unit) noexcept {
+  if (active_.action == kNoTerm) return false;
+  std::uint8_t k = 0;
+  while (k < kSkillUnits && units_[k] != &unit) ++k;
+  if (k >= kSkillUnits || k == active_.unit) return false;
+  const TermRef a = active_.action;
+  if (!units_[k]->handles(action_kind(skb_.terms().view(a)))) return false;
+  SkillParams params;
+  TermSlot query;
+  if (bridge_.translate(a, units_[k]->kind(), params, query) != Translation::kReady) return false;
+  selector_->reward(active_.state, active_.unit, step_reward(), selector_state());
+  units_[active_.unit]->cancel();
+  if (!units_[k]->start(params, now_ms_)) {
+    ++counters_.skill_failed;
+    fail_intention(a, "skill unit refused to start");
+    return true;  // the action ended (failed): nothing runs on
+  }
+  ++counters_.skill_started;
+  ++counters_.unit_switches;
+  active_.unit = k;
+  active_.state = selector_state();
+  return true;
+}
+
 bool CasAgent::translate_and_start(TermRef a, std::uint8_t unit) noexcept {
   SkillParams params;
   TermSlot query;

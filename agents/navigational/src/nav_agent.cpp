@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace marca::agents::navigational {
 
@@ -44,6 +45,63 @@ void set_goal(NavShared& sh, const cas::SkillParams& p, std::int64_t now_ms) noe
   sh.goal_set = true;
   sh.goal_is_current = true;
   sh.target = g;
+}
+
+// The local planner's path round what blocks the route, (re)planned every
+// local_replan_ms; false when there is none (the unit goes its own way).
+bool follow_local(NavShared& sh, std::int64_t now_ms, NavTwist& out) noexcept {
+  if (sh.snapshot == nullptr || sh.snapshot->laser.beam_count == 0) return false;
+  // A search that found nothing is not repeated before local_replan_ms
+  // either: at most one window and search per period on the loop.
+  if (!sh.local_active && sh.local_failed_ms >= 0 && now_ms - sh.local_failed_ms < sh.cfg.local_replan_ms) return false;
+  if (!sh.local_active || now_ms - sh.local_planned_ms >= sh.cfg.local_replan_ms) {
+    const std::array<Point2, 2> line{Point2{sh.pose.x_m, sh.pose.y_m}, sh.goal};
+    const bool routed = sh.planned_count >= 2 &&
+                        std::hypot(sh.planned[sh.planned_count - 1].x_m - sh.goal.x_m,
+                                   sh.planned[sh.planned_count - 1].y_m - sh.goal.y_m) < 1e-6;
+    const Point2* route = routed ? sh.planned.data() : line.data();
+    const std::size_t n = routed ? sh.planned_count : line.size();
+    sh.local_planned_ms = now_ms;
+    if (!sh.local_active) sh.local_path = LocalPath{};  // a fresh detour: no path to keep
+    bool replanned = true;
+    if (sh.local.plan(sh.map, sh.snapshot->laser, sh.pose, route, n, sh.local_path, &replanned) !=
+            planner::GridStatus::kOk ||
+        sh.local_path.count < 2) {
+      sh.local_active = false;
+      sh.local_failed_ms = now_ms;
+      return false;
+    }
+    sh.local_failed_ms = -1;
+    if (sh.local_active && !replanned) {  // the same path, still clear: on along it
+      const PursuitOutput po = sh.local_pursuit.step(sh.pose, sh.speed_mps);
+      if (po.done) {
+        sh.local_active = false;
+        return false;
+      }
+      sh.target = po.lookahead;
+      out = NavTwist{po.v_mps, po.omega_rad_s};
+      return true;
+    }
+    if (!sh.local_active) ++sh.local_paths;
+    PursuitConfig pc = sh.local_pursuit.config();
+    pc.v_max_mps = sh.cfg.local_v_max_mps;
+    pc.goal_tolerance_m = 0.25;
+    sh.local_pursuit.configure(pc);
+    if (!sh.local_pursuit.set_path(std::span<const Point2>(sh.local_path.points.data(), sh.local_path.count))) {
+      sh.local_active = false;
+      return false;
+    }
+    sh.local_pursuit.rejoin(Point2{sh.pose.x_m, sh.pose.y_m});
+    sh.local_active = true;
+  }
+  const PursuitOutput po = sh.local_pursuit.step(sh.pose, sh.speed_mps);
+  if (po.done) {
+    sh.local_active = false;  // round it: back on the route
+    return false;
+  }
+  sh.target = po.lookahead;
+  out = NavTwist{po.v_mps, po.omega_rad_s};
+  return true;
 }
 
 // What is left of the way to the goal: along the planned path when the units
@@ -123,6 +181,7 @@ bool ReactiveUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noexcep
   still_pose_ = sh_.pose;
   still_since_ms_ = now_ms;
   running_ = load_path(sh_, carrot_, p);
+  sh_.local_active = false;
   // Only the carrot's position matters here (and the corner it stops at):
   // pursuit's own command is not used. It is always the far lookahead: VFH+
   // steers by its direction, and a near carrot swings aside while VFH+ goes
@@ -184,6 +243,21 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
     still_since_ms_ = now_ms;
   } else if (sh_.cfg.reactive_refused_ms > 0 && now_ms - still_since_ms_ > sh_.cfg.reactive_refused_ms) {
     still_since_ms_ = now_ms;
+    NavTwist local{};
+    // Held beside something the map does not have (a person, a cart): first
+    // the local planner's way round it.
+    const bool unmapped_near = sh_.snapshot != nullptr &&
+                               sh_.factors.unexpected_distance_m(sh_.snapshot->laser, sh_.pose, 0.0) <
+                                   sh_.cfg.excuse_distance_m;
+    if (unmapped_near && !sh_.local_active && follow_local(sh_, now_ms, local)) {
+      // Held where it stands (the Sentry refuses the way VFH+ picked): the
+      // local planner's path round whatever is there, where the footprint fits.
+      straight_ = Straight::kNo;
+      turning_ = false;
+      last_free_ms_ = now_ms;
+      sh_.out = local;
+      return SkillStatus::kRunning;
+    }
     if (straight_ != Straight::kNo) {
       straight_ = Straight::kNo;
     } else {
@@ -243,7 +317,19 @@ SkillStatus ReactiveUnit::drive(std::int64_t now_ms) noexcept {
     sh_.out = NavTwist{v, std::clamp(vfh_.config().k_omega * to_target, -omega_max, omega_max)};
     return SkillStatus::kRunning;
   }
+  // Round something the map does not have, on the local planner's path.
+  NavTwist local{};
+  if (sh_.local_active && follow_local(sh_, now_ms, local)) {
+    last_free_ms_ = now_ms;
+    sh_.out = local;
+    return SkillStatus::kRunning;
+  }
   const VfhResult r = vfh_.step(sh_.snapshot->laser, to_target, sh_.speed_mps);
+  if (!r.ok && follow_local(sh_, now_ms, local)) {
+    last_free_ms_ = now_ms;
+    sh_.out = local;
+    return SkillStatus::kRunning;
+  }
   if (r.narrow) {
     go_straight(Straight::kDoorway);
   } else if (exiting) {
@@ -276,6 +362,7 @@ bool DeliberativeUnit::start(const cas::SkillParams& p, std::int64_t now_ms) noe
   detour_ = false;
   clear_steps_ = 0;
   running_ = ok;
+  sh_.local_active = false;
   return ok;
 }
 
@@ -307,6 +394,19 @@ SkillStatus DeliberativeUnit::step(std::int64_t now_ms) noexcept {
       sh_.fail_reason = "deliberative: path blocked";
       return SkillStatus::kRunning;
     } else {
+      NavTwist local{};
+      const bool was_local = sh_.local_active;
+      if (follow_local(sh_, now_ms, local)) {
+        detour_since_ms_ = now_ms;  // a way round exists: the go-to's stall clock judges progress
+        sh_.out = local;
+        return SkillStatus::kRunning;
+      }
+      if (was_local) {  // round it: back on the route
+        detour_ = false;
+        pursuit_.rejoin(Point2{sh_.pose.x_m, sh_.pose.y_m});
+        sh_.out = NavTwist{po.v_mps, po.omega_rad_s};
+        return SkillStatus::kRunning;
+      }
       const VfhResult r = vfh_.step(sh_.snapshot->laser, dir, sh_.speed_mps);
       sh_.out = r.ok ? NavTwist{r.v_mps, r.omega_rad_s} : NavTwist{};
       return SkillStatus::kRunning;
@@ -364,6 +464,10 @@ SkillStatus HumanUnit::step(std::int64_t) noexcept {
   if (!running_) return SkillStatus::kRunning;
   if (person_unable_) {
     running_ = false;
+    if (!sh_.blocked_reason.empty()) {  // offered when blocked: the go-to fails with the spot
+      sh_.fail_reason = sh_.blocked_reason;
+      return SkillStatus::kRunning;
+    }
     return SkillStatus::kFailed;
   }
   const bool arrived = sh_.goal_set && distance_to_goal(sh_) <= sh_.cfg.goal_tolerance_m;
@@ -430,6 +534,78 @@ double NavigationalAgent::step_reward() noexcept { return take_reward(false, fal
 
 // The unit ended the step: done (arrived) or failed (gave it up).
 double NavigationalAgent::skill_reward(bool done) noexcept { return take_reward(done, !done); }
+
+void NavigationalAgent::watch_the_way(std::int64_t now_ms) noexcept {
+  const cas::SkillUnit* unit = active_unit();
+  const bool robotic = unit == &reactive_ || unit == &deliberative_;
+  if (active_action() != excuse_action_) {  // a new go-to (or none): start afresh
+    excuse_ = Excuse::kNone;
+    blocked_since_ms_ = -1;
+    excuse_action_ = active_action();
+    sh_.blocked_reason = {};
+    excuses_this_go_to_ = 0;
+  }
+  if (excuse_ == Excuse::kOffered || active_action() == cas::kNoTerm || sh_.snapshot == nullptr) return;
+  if (!robotic) {
+    blocked_since_ms_ = -1;
+    return;
+  }
+  const double dir = goal_direction(sh_, sh_.target);
+  const double ahead_m = sh_.factors.unexpected_distance_m(sh_.snapshot->laser, sh_.pose, dir);
+  const bool standing = std::fabs(sh_.speed_mps) < 0.05;
+  const bool blocked = ahead_m < sh_.cfg.excuse_distance_m;
+  if (excuse_ == Excuse::kWaiting) {
+    if (!blocked || sh_.local_active) {  // they stepped aside (or went on), or there is room now: drive on
+      ++ways_cleared_;
+      excuse_ = Excuse::kNone;
+      blocked_since_ms_ = -1;
+      sh_.factors.restart_progress(now_ms);
+      return;
+    }
+    if (now_ms - excused_at_ms_ < sh_.cfg.excuse_wait_ms && excuses_this_go_to_ <= kMaxExcuses) {
+      sh_.fail_reason = {};  // the units' give-up clocks are held while we wait
+      sh_.factors.restart_progress(now_ms);
+      return;
+    }
+    // Still in the way: the person may take the wheel; else the go-to fails with the spot.
+    char text[96];
+    std::snprintf(text, sizeof text, "blocked by something not in the map at (%.2f, %.2f)", blocked_at_.x_m,
+                  blocked_at_.y_m);
+    blocked_text_.clear();
+    (void)blocked_text_.assign(std::string_view{text});
+    sh_.blocked_reason = blocked_text_.view();
+    if (sh_.cfg.offer_human_when_blocked && switch_unit(human_)) {
+      ++human_offers_;
+      excuse_ = Excuse::kOffered;
+      sh_.fail_reason = {};
+      return;
+    }
+    excuse_ = Excuse::kNone;
+    sh_.fail_reason = blocked_text_.view();
+    return;
+  }
+  if (!blocked || !standing) {
+    blocked_since_ms_ = -1;
+    return;
+  }
+  if (sh_.cfg.excuse_after_ms <= 0) return;
+  if (blocked_since_ms_ < 0) blocked_since_ms_ = now_ms;
+  // Standing with it in the way: no unit gives up before the chair has asked.
+  sh_.fail_reason = {};
+  if (now_ms - blocked_since_ms_ < sh_.cfg.excuse_after_ms) return;
+  // Stood long enough with it in the way: say so to whoever it is.
+  const double heading = sh_.pose.theta_rad + dir;
+  blocked_at_ = Point2{sh_.pose.x_m + std::cos(heading) * ahead_m, sh_.pose.y_m + std::sin(heading) * ahead_m};
+  ++excuses_this_go_to_;
+  if (excuses_this_go_to_ <= kMaxExcuses) {
+    human_.say(hal::hmi::kInfoExcuseMe);
+    ++excuses_;
+  }
+  excuse_ = Excuse::kWaiting;
+  excused_at_ms_ = now_ms;
+  sh_.fail_reason = {};
+  sh_.factors.restart_progress(now_ms);
+}
 
 bool StopUnit::start(const cas::SkillParams& /*p*/, std::int64_t /*now_ms*/) noexcept {
   running_ = true;
@@ -520,10 +696,12 @@ NavTwist NavigationalAgent::cycle(const hal::SensorSnapshot& s, const Pose2& pos
   last_cycle_ms_ = now_ms;
   sh_.out = NavTwist{};
   step(now_ms);
+  watch_the_way(now_ms);
   if (navigating && sh_.goal_is_current && sh_.fail_reason.data() == nullptr && sh_.cfg.stall_fail_ms > 0 &&
       active_unit() == unit &&
       sh_.factors.no_progress_ms(now_ms) > sh_.cfg.stall_fail_ms) {
-    sh_.fail_reason = "navigation: no progress";
+    // Offered the wheel because the way was blocked: the spot, for the Planner.
+    sh_.fail_reason = sh_.blocked_reason.empty() ? std::string_view{"navigation: no progress"} : sh_.blocked_reason;
     ++stalls_;
   }
   if (sh_.fail_reason.data() != nullptr && active_action() != cas::kNoTerm) {

@@ -203,9 +203,24 @@ class Mission {
       const agents::world_modeller::PoseEstimate est = tm.world_modeller().pose();
       if (est.quality != agents::world_modeller::PoseQuality::kNotLocalised)
         sample_localisation(est.pose.x_m, est.pose.y_m, est.pose.theta_rad);
+      if (static FILE* dbg = std::getenv("MARCA_LOC_DUMP") ? std::fopen(std::getenv("MARCA_LOC_DUMP"), "w") : nullptr; dbg) {  // TEMP-LOC-DUMP
+        const sim::Pose2 tr = sim_->world.pose();
+        const sim::Twist tw = sim_->world.twist();
+        const auto& od = tm.world_modeller().odometry_pose();
+        std::fprintf(dbg, "%.3f %.4f %.4f %.4f %.4f %.4f %.4f %d %.4f %.4f %.4f %.4f %.4f %.4f %.4f\n", to_s(t), tr.x_m, tr.y_m, tr.theta_rad,
+                     est.pose.x_m, est.pose.y_m, est.pose.theta_rad, static_cast<int>(est.quality),
+                     std::sqrt(est.var_x_m2), std::sqrt(est.var_y_m2), tw.vx_mps, tw.wz_rad_s, od.x_m, od.y_m, od.theta_rad);
+      }
       // The planner lane, between cycles: deterministic in lockstep (marca-fw
       // gives it a thread of its own).
-      tm.step_planner(clock.now_ns());
+      {
+        const auto t0 = std::chrono::steady_clock::now();
+        tm.step_planner(clock.now_ns());
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        summary_.navigation.planner_max_ms = std::max(summary_.navigation.planner_max_ms, ms);
+        summary_.navigation.planner_total_ms += ms;
+      }
       record_plan();
       give_person_the_way();
       // What drove the chair this cycle: the Navigational Agent's skill unit,
@@ -542,6 +557,17 @@ class Mission {
   void finish(MissionResult& res) {
     book_.finish(summary_.faults);
     fill_world_summary(*sim_, t0_ns_, end_sim_ns_, summary_);
+    if (team_ != nullptr) {
+      NavigationSummary& n = summary_.navigation;
+      const agents::navigational::NavigationalAgent& nav = team_->navigational();
+      n.local_paths = nav.local_paths();
+      n.excuses = nav.excuses();
+      n.ways_cleared = nav.ways_cleared();
+      n.human_offers = nav.human_offers();
+      n.plans = team_->planner().planner_counters().plans_made;
+      n.blocked_marks = team_->planner().planner_counters().blocked_marks;
+      n.excuses_heard = sim_->world.excuses_heard();
+    }
     LocalisationError& loc = summary_.localisation;
     if (loc.samples > 0)
       loc.rms_error_m = std::sqrt(localisation_sq_sum_m2_ / static_cast<double>(loc.samples));

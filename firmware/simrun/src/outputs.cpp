@@ -77,6 +77,15 @@ std::string format_summary_json(const MissionSummary& s) {
   j["distance_m"] = round_to(s.distance_m, 3);
   j["path_length_m"] = round_to(s.path_length_m, 3);
   j["min_clearance_m"] = round_to(s.min_clearance_m, 3);
+  j["navigation"] = {{"local_paths", s.navigation.local_paths},
+                     {"excuses", s.navigation.excuses},
+                     {"excuses_heard", s.navigation.excuses_heard},
+                     {"ways_cleared", s.navigation.ways_cleared},
+                     {"human_offers", s.navigation.human_offers},
+                     {"plans", s.navigation.plans},
+                     {"blocked_marks", s.navigation.blocked_marks},
+                     {"planner_max_ms", round_to(s.navigation.planner_max_ms, 3)},
+                     {"planner_total_ms", round_to(s.navigation.planner_total_ms, 3)}};
   j["localisation"] = {{"max_error_m", round_to(s.localisation.max_error_m, 4)},
                        {"rms_error_m", round_to(s.localisation.rms_error_m, 4)},
                        {"max_heading_error_rad", round_to(s.localisation.max_heading_error_rad, 4)},

@@ -206,6 +206,10 @@ SimSide::SimSide(const Inputs& in, std::uint64_t seed, const SimSideOptions& opt
   person.set_door_opener([this, &in](std::uint16_t door) {
     return door < in.places.doors.size() && world.open_door(in.places.doors[door].name);
   });
+  // The chair's speaker is heard by people nearby, not only by the occupant.
+  person.set_announcer([this](std::uint16_t message) {
+    if (message == hal::hmi::kInfoExcuseMe) (void)world.excuse_me();
+  });
 }
 
 sim::LaserParams SimSide::laser_params(std::uint64_t seed, const SimSideOptions& opt) {

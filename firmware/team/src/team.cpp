@@ -250,6 +250,8 @@ const char* Team::configure(const agents::world_modeller::Pose2& start) noexcept
   agents::navigational::FactorConfig fc = cfg_.factors;
   fc.map = &world_.grid;  // the O factor counts only what the map does not explain
   nav_.configure_factors(fc);
+  const agents::planner::Footprint& fp = cfg_.planner.costmap.footprint;
+  nav_.set_footprint(fp.front_m, fp.rear_m, fp.half_width_m);
   sentry_.set_person_preferences(cfg_.person);
   for (std::size_t i = 0; i < world_.places.size(); ++i) {
     const agents::world::Place* p = world_.places.get(static_cast<std::uint8_t>(i));

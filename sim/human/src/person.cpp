@@ -290,6 +290,7 @@ void Person::step(std::int64_t now_ns) {
   hmi::Prompt p{};
   while (module_.poll_prompt(p)) {
     ++counters_.prompts_seen;
+    if (p.kind == hmi::PromptKind::kInfo && announcer_) announcer_(p.param);
     if (noticed_count_ < kMaxNoticed) noticed_[noticed_count_++] = Noticed{p, now_ns + to_ns(reaction_s())};
   }
   // React in the order noticed (each has its own delay; a later one can be first).

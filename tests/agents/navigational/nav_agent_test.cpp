@@ -203,8 +203,10 @@ TEST(NavAgent, PersonUnableIsAFailure) {
   EXPECT_TRUE(contains(msgs, "(failure")) << (msgs.empty() ? "" : msgs.back());
 }
 
-TEST(NavAgent, BoxedInFailsWithTheReason) {
-  Rig r;
+TEST(NavAgent, BoxedInWithTheAskingOffFailsWithTheReason) {
+  NavConfig nc;
+  nc.excuse_after_ms = 0;  // no "excuse me", no wheel offered: the units' own give-up
+  Rig r({}, nc);
   add_rect(r.walls, -0.6, -0.7, 1.2, 0.7);  // walls all around, close
   r.request_go_to();
   for (int k = 0; k < 400 && r.nav.active_action() == cas::kNoTerm; ++k) (void)r.cycle(false);
@@ -217,6 +219,68 @@ TEST(NavAgent, BoxedInFailsWithTheReason) {
   // not learn that failing at once is cheap. Without it the few seconds of
   // standing boxed in cost about -5.
   EXPECT_LE(r.nav.total_reward(), -agents::learning::kPenaltyFailure);
+}
+
+// Hemmed in by what the map does not have (no map here: everything the laser
+// sees is unexpected): the chair says "excuse me", waits, then offers the
+// occupant the wheel; when they cannot pass either, the go-to fails with the
+// spot, which the Planner's replan avoids.
+std::vector<hal::hmi::Prompt> prompts_of(Rig& r) {
+  std::vector<hal::hmi::Prompt> out;
+  hal::CanFrame f{};
+  while (r.nav.pop_hmi_frame(f)) {
+    hal::hmi::Prompt p{};
+    if (hal::hmi::parse_prompt(f, hal::hmi::kNodeModule, p) == hal::hmi::Reject::kNone) out.push_back(p);
+  }
+  return out;
+}
+
+TEST(NavAgent, BlockedItSaysExcuseMeThenOffersTheWheelThenFailsWithTheSpot) {
+  Rig r;
+  add_rect(r.walls, -0.6, -0.7, 1.2, 0.7);
+  r.request_go_to();
+  std::vector<hal::hmi::Prompt> said;
+  for (int k = 0; k < 400 && r.nav.excuses() == 0; ++k) {
+    (void)r.cycle(false);
+    for (const auto& p : prompts_of(r)) said.push_back(p);
+  }
+  ASSERT_EQ(r.nav.excuses(), 1U);
+  ASSERT_FALSE(said.empty());
+  EXPECT_EQ(said.back().kind, hal::hmi::PromptKind::kInfo);
+  EXPECT_EQ(said.back().param, hal::hmi::kInfoExcuseMe);
+  // Nobody moves: after the wait the person is offered the wheel (a guide prompt).
+  hal::hmi::Prompt guide{};
+  for (int k = 0; k < 400 && r.nav.human_offers() == 0; ++k) (void)r.cycle(false);
+  ASSERT_EQ(r.nav.human_offers(), 1U);
+  ASSERT_NE(r.nav.active_unit(), nullptr);
+  EXPECT_EQ(r.nav.active_unit()->name(), "human");
+  for (const auto& p : prompts_of(r)) {
+    if (p.kind == hal::hmi::PromptKind::kGuide) guide = p;
+  }
+  ASSERT_EQ(guide.kind, hal::hmi::PromptKind::kGuide);
+  EXPECT_EQ(r.nav.active_action() != cas::kNoTerm, true);  // no failure while we waited
+  r.nav.on_hmi_reply(hal::hmi::Reply{guide.seq, hal::hmi::ReplyKind::kUnable, 0});
+  (void)r.cycle(false);
+  (void)r.cycle(false);
+  EXPECT_EQ(r.nav.active_action(), cas::kNoTerm);
+  const auto msgs = r.to_sequencer();
+  EXPECT_TRUE(contains(msgs, "blocked by something not in the map at (")) << (msgs.empty() ? "" : msgs.back());
+}
+
+TEST(NavAgent, AWayThatClearsAfterTheExcuseIsDrivenOn) {
+  Rig r;
+  // A person standing 0.9 m ahead in open space (a box on the laser), no map.
+  add_rect(r.walls, 0.9, -0.6, 1.3, 0.6);
+  add_rect(r.walls, -0.6, -0.7, 0.85, 0.7);  // and walls round the chair, so there is no way round
+  r.request_go_to();
+  for (int k = 0; k < 400 && r.nav.excuses() == 0; ++k) (void)r.cycle(false);
+  ASSERT_EQ(r.nav.excuses(), 1U);
+  r.walls.clear();  // they stepped aside, and the walls were a box the chair was in
+  for (int k = 0; k < 40; ++k) (void)r.cycle(false);
+  EXPECT_EQ(r.nav.ways_cleared(), 1U);
+  EXPECT_EQ(r.nav.human_offers(), 0U);
+  EXPECT_NE(r.nav.active_action(), cas::kNoTerm);
+  EXPECT_GT(r.nav.command().v_mps, 0.0);
 }
 
 // The chair gets nowhere (the wheels turn, the pose does not change) and no
@@ -292,7 +356,7 @@ TEST(NavAgent, PlannedPathIsFollowedAndDetoursAroundANewObstacle) {
     sh.pose = p;
     sh.out = NavTwist{};
     done = unit.step(k * 50) == cas::SkillStatus::kDone;
-    ASSERT_EQ(sh.fail_reason.data(), nullptr);
+    ASSERT_EQ(sh.fail_reason.data(), nullptr) << k << ": " << sh.fail_reason;
     testing::integrate(p, sh.out.v_mps, sh.out.omega_rad_s, 0.05);
     sh.speed_mps = sh.out.v_mps;
   }

@@ -416,6 +416,10 @@ TEST(SimRunner, SameSeedGivesByteIdenticalOutputsAndAnotherSeedDiffers) {
   b.erase("wall_time_s");
   a.erase("real_time_factor");
   b.erase("real_time_factor");
+  for (nlohmann::json* j : {&a, &b}) {  // the planner's wall-clock time, like wall_time_s
+    (*j)["navigation"].erase("planner_max_ms");
+    (*j)["navigation"].erase("planner_total_ms");
+  }
   EXPECT_EQ(a, b);
   // The laser's noise is seeded: the ranges the controller saw differ.
   EXPECT_NE(slurp(dirs[0] + "/trajectory.csv"), slurp(dirs[2] + "/trajectory.csv"));

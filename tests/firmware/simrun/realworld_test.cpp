@@ -124,3 +124,85 @@ TEST(RealWorld, TheHospitalFloorIsCrossedFromWingToWing) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// NotInTheMap: what SLAM could not have mapped (docs/navigation.md, "Obstacles
+// that are not in the map"). Lab and ward missions with a person standing in
+// a corridor, a person walking against the chair, a cart left in a doorway.
+
+namespace {
+
+WorldRun run_scenario(const std::string& name) {
+  marca::simrun::MissionOptions o;
+  o.scenario_path = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml";
+  const fs::path dir =
+      fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  o.out_dir = dir.string();
+  o.quiet = true;
+  o.progress = false;
+  o.plot = false;
+  const marca::simrun::MissionResult r = marca::simrun::run_mission(o);
+  EXPECT_EQ(r.exit_code, 0) << r.error;
+  WorldRun out;
+  std::ifstream in(dir / "summary.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  out.s = nlohmann::json::parse(ss.str(), nullptr, false);
+  return out;
+}
+
+TEST(NotInTheMap, APersonStandingInTheCorridorWithRoomBesideIsPassedWithoutAsking) {
+  // corridor-1 is 1.8 m wide; the person leaves 1.0 m: the footprint fits.
+  const WorldRun r = run_scenario("person_standing");
+  ASSERT_TRUE(r.s.is_object());
+  EXPECT_TRUE(r.s["arrived"].get<bool>()) << r.s["stop_reason"];
+  EXPECT_EQ(r.s["collisions"].get<int>(), 0) << r.s["collision_events"].dump();
+  EXPECT_GE(r.s["navigation"]["local_paths"].get<int>(), 1);  // the local planner's way round
+  EXPECT_EQ(r.s["navigation"]["excuses"].get<int>(), 0);
+}
+
+TEST(NotInTheMap, APersonInTheMiddleHearsExcuseMeStepsAsideAndTheChairGoesOn) {
+  // 0.6 m either side: nothing fits until they move.
+  const WorldRun r = run_scenario("person_in_the_way");
+  ASSERT_TRUE(r.s.is_object());
+  EXPECT_TRUE(r.s["arrived"].get<bool>()) << r.s["stop_reason"];
+  EXPECT_EQ(r.s["collisions"].get<int>(), 0) << r.s["collision_events"].dump();
+  EXPECT_GE(r.s["navigation"]["excuses"].get<int>(), 1);
+  EXPECT_GE(r.s["navigation"]["excuses_heard"].get<int>(), 1);
+  // Then either the way cleared for the robotic units, or (the person pressed
+  // against the wall, the chair-wide corridor still not clear to them) the
+  // occupant took the wheel and drove past: either way, past them.
+  EXPECT_GE(
+      r.s["navigation"]["ways_cleared"].get<int>() + r.s["navigation"]["human_offers"].get<int>(),
+      1);
+}
+
+TEST(NotInTheMap, APersonWalkingAgainstTheChairInTheWardIsPassed) {
+  const WorldRun r = run_scenario("person_oncoming");
+  ASSERT_TRUE(r.s.is_object());
+  EXPECT_TRUE(r.s["arrived"].get<bool>()) << r.s["stop_reason"];
+  EXPECT_EQ(r.s["collisions"].get<int>(), 0) << r.s["collision_events"].dump();
+}
+
+TEST(NotInTheMap, ACartInTheDoorwayIsAskedAboutOfferedToThePersonAndRefusedWithTheSpot) {
+  // The only door into Ana's office: "excuse me" (a cart does not move), the
+  // wheel offered to the occupant, the go-to failed with the spot, the
+  // Planner's replan marks it: the chair stops, no collision, nothing forced.
+  const WorldRun r = run_scenario("cart_in_doorway");
+  ASSERT_TRUE(r.s.is_object());
+  EXPECT_FALSE(r.s["arrived"].get<bool>());
+  EXPECT_EQ(r.s["collisions"].get<int>(), 0) << r.s["collision_events"].dump();
+  EXPECT_GE(r.s["navigation"]["excuses"].get<int>(), 1);
+  EXPECT_EQ(r.s["navigation"]["excuses_heard"].get<int>(), 0);
+  EXPECT_GE(r.s["navigation"]["human_offers"].get<int>(), 1);
+  EXPECT_GE(r.s["navigation"]["blocked_marks"].get<int>(), 1);
+  EXPECT_LT(std::fabs(r.s["final_speed_mps"].get<double>()), 0.02);
+  std::ifstream acl(fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) /
+                    "cart_in_doorway" / "acl.log");
+  std::stringstream ss;
+  ss << acl.rdbuf();
+  EXPECT_NE(ss.str().find("blocked by something not in the map at ("), std::string::npos);
+}
+
+}  // namespace

@@ -151,6 +151,11 @@ class World {
   // Footprint corners in the map frame (front-left, rear-left, rear-right, front-right).
   [[nodiscard]] std::array<Point2, 4> footprint() const;
   [[nodiscard]] std::vector<Point2> person_positions() const;
+  // The chair said "excuse me": every yielding person within reach ahead of
+  // it (or beside it) steps aside now, as far as the walls allow, or, with
+  // no room beside them, walks back to where there is. Returns how many heard.
+  std::size_t excuse_me();
+  [[nodiscard]] std::uint32_t excuses_heard() const { return excuses_heard_; }
 
   // Nearest hit of a horizontal ray at height z_m against doors, obstacles and
   // people (what the map does not have); max_range_m when nothing is hit.
@@ -160,6 +165,7 @@ class World {
  private:
   struct Impl;
   void update_people(double t_s);
+  std::uint32_t excuses_heard_{0};
   void apply_door_events();
   void update_obstacles();
   void update_clearance();

@@ -107,6 +107,19 @@ struct LocalisationError {
   std::uint64_t samples{0};
 };
 
+// Passing what the map does not have, and the planner's share of the run.
+struct NavigationSummary {
+  std::uint32_t local_paths{0};   // local planner detours followed
+  std::uint32_t excuses{0};       // "excuse me" said
+  std::uint32_t excuses_heard{0}; // people who heard it and stepped aside
+  std::uint32_t ways_cleared{0};  // the way cleared after an excuse
+  std::uint32_t human_offers{0};  // the wheel offered to the occupant when blocked
+  std::uint32_t plans{0};         // plans the Planner made
+  std::uint32_t blocked_marks{0}; // spots marked for a replan
+  double planner_max_ms{0.0};     // the longest planner step (wall clock, lockstep only)
+  double planner_total_ms{0.0};
+};
+
 struct MissionSummary {
   std::string scenario;
   std::string goal;
@@ -122,6 +135,7 @@ struct MissionSummary {
   double distance_m{0.0};
   double min_clearance_m{0.0};
   LocalisationError localisation{};
+  NavigationSummary navigation{};
   double path_length_m{0.0};  // the runner's grid path
   std::uint64_t human_interventions{0};
   std::vector<std::pair<std::string, double>> skill_time_s;

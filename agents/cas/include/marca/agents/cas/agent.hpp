@@ -128,6 +128,12 @@ class CasAgent : public BridgeClient {
   void query_failed(TermRef beta) noexcept override;
 
  protected:
+  // Hands the running action over to another of this agent's units (the
+  // agent's own decision, e.g. offering the person the wheel): the running
+  // unit is cancelled and `unit` started with the action's parameters. False
+  // when nothing runs, the unit is not this agent's or does not handle the
+  // action, or its parameters need information first (the running unit goes on).
+  [[nodiscard]] bool switch_unit(const SkillUnit& unit) noexcept;
   // Feasible(a) now (e.g. the door is not locked, the battery is not critical).
   [[nodiscard]] virtual bool feasible(acl::TermView) noexcept { return true; }
   // The discrete state the Smart Selector decides on.

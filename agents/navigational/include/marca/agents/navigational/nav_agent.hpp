@@ -15,6 +15,7 @@
 #include "marca/agents/cas/agent.hpp"
 #include "marca/agents/learning/nav_reward.hpp"
 #include "marca/agents/navigational/factors.hpp"
+#include "marca/agents/navigational/local_planner.hpp"
 #include "marca/agents/navigational/pure_pursuit.hpp"
 #include "marca/agents/navigational/vfh.hpp"
 #include "marca/hal/can_frame.hpp"
@@ -90,6 +91,24 @@ struct NavConfig {
   // clock, so without it a chair switching units in front of a person who
   // waits for it would dither until the mission's time runs out. 0: off.
   std::int64_t stall_fail_ms{25'000};
+  // Something the map does not have in the way (a person standing in a
+  // corridor, a cart left in a doorway): once a robotic unit has stood
+  // `excuse_after_ms` with it within `excuse_distance_m` toward its target,
+  // the chair says "excuse me" (HMI info hal::hmi::kInfoExcuseMe) and waits up
+  // to `excuse_wait_ms` for the way to clear, its units' give-up clocks held.
+  // Still blocked, it offers the occupant the wheel (the human unit guides
+  // the go-to); without that the go-to fails "blocked by something not in the
+  // map at (x, y)", and the Planner's replan goes round that spot.
+  // The local planner (local_planner.hpp) when the way along the route is
+  // blocked by what the map does not have: a path round it where the
+  // footprint fits, replanned every `local_replan_ms` from the current scan,
+  // followed at `local_v_max_mps` at most.
+  std::int64_t local_replan_ms{500};
+  double local_v_max_mps{0.35};
+  std::int64_t excuse_after_ms{1'500};
+  double excuse_distance_m{1.6};
+  std::int64_t excuse_wait_ms{8'000};
+  bool offer_human_when_blocked{true};
   // Human unit: joystick -> (v, omega) scaling, and the prompt's timeout.
   double human_v_max_mps{0.8};
   double human_omega_max_rad_s{1.0};
@@ -121,6 +140,18 @@ struct NavShared {
   std::size_t planned_count{0};
   Point2 planned_for{};  // the go-to pose the planned path serves (its end may be a transit point)
   std::size_t route_segment{0};  // progress along the planned path: the segment the chair is on
+  // The local planner's window and its current path (NavConfig::local_*).
+  const world::GridView* map{nullptr};
+  LocalPlanner local{};
+  LocalPath local_path{};
+  PurePursuit local_pursuit{};
+  bool local_active{false};
+  std::int64_t local_planned_ms{0};
+  std::int64_t local_failed_ms{-1};  // the last search that found no way (-1: none)
+  std::uint32_t local_paths{0};  // local paths followed
+  // Set while the person holds the wheel offered because the way was blocked:
+  // their "unable" fails the go-to with this (the spot, for the Planner).
+  std::string_view blocked_reason{};
   std::string_view fail_reason{};  // set by a unit that gave up (static text)
   NavFactors factors{};
   // Prompts to the person (CAN frames for node 5), drained by the HAL side.
@@ -211,6 +242,8 @@ class HumanUnit final : public cas::SkillUnit {
   void on_reply(const hal::hmi::Reply& r) noexcept;
   [[nodiscard]] std::uint32_t interventions() const noexcept { return interventions_; }
   [[nodiscard]] std::uint16_t prompt_seq() const noexcept { return seq_; }
+  // An info prompt outside any guidance ("excuse me"): its ack is not awaited.
+  void say(std::uint16_t message) noexcept { send(hal::hmi::PromptKind::kInfo, message); }
 
  private:
   void send(hal::hmi::PromptKind kind, std::uint16_t param) noexcept;
@@ -267,7 +300,20 @@ class NavigationalAgent final : public cas::CasAgent {
   // go-to of that pose then drives to the path's end, which for a corridor
   // passed on the way is the point abreast of the next door (Planner).
   [[nodiscard]] bool set_planned_path(std::span<const Point2> waypoints, const Point2& for_goal) noexcept;
-  void configure_factors(const FactorConfig& f) noexcept { sh_.factors.configure(f); }
+  void configure_factors(const FactorConfig& f) noexcept {
+    sh_.factors.configure(f);
+    sh_.map = f.map;
+    LocalPlannerConfig lc = sh_.local.config();
+    lc.laser_x_m = f.laser_x_m;
+    sh_.local.configure(lc);
+  }
+  // The chair's outline for the local planner (the Sentry's, the Planner's).
+  void set_footprint(double front_m, double rear_m, double half_width_m) noexcept {
+    LocalPlannerConfig lc = sh_.local.config();
+    lc.costmap.footprint = {front_m, rear_m, half_width_m};
+    sh_.local.configure(lc);
+  }
+  [[nodiscard]] std::uint32_t local_paths() const noexcept { return sh_.local_paths; }
   [[nodiscard]] bool add_place(std::string_view label, std::uint16_t index) noexcept {
     return human_.add_place(label, index);
   }
@@ -287,6 +333,10 @@ class NavigationalAgent final : public cas::CasAgent {
   [[nodiscard]] double learner_reward_sum() const noexcept { return learner_reward_sum_; }
   // Go-to steps failed by NavConfig::stall_fail_ms.
   [[nodiscard]] std::uint32_t stalls() const noexcept { return stalls_; }
+  // "Excuse me" said; the wheel offered to the occupant after it; ways that cleared.
+  [[nodiscard]] std::uint32_t excuses() const noexcept { return excuses_; }
+  [[nodiscard]] std::uint32_t human_offers() const noexcept { return human_offers_; }
+  [[nodiscard]] std::uint32_t ways_cleared() const noexcept { return ways_cleared_; }
 
  protected:
   [[nodiscard]] double step_reward() noexcept override;
@@ -310,6 +360,20 @@ class NavigationalAgent final : public cas::CasAgent {
   bool last_sentry_stop_{false};  // the reward pays a stop at its onset
   bool was_navigating_{false};    // last cycle ran a go-to unit (the stall clock's start)
   std::uint32_t stalls_{0};
+  // Blocked by something the map does not have (NavConfig::excuse_*).
+  enum class Excuse : std::uint8_t { kNone, kWaiting, kOffered };
+  void watch_the_way(std::int64_t now_ms) noexcept;
+  Excuse excuse_{Excuse::kNone};
+  static constexpr std::uint32_t kMaxExcuses = 2;  // per go-to; then the wheel is offered at once
+  std::uint32_t excuses_this_go_to_{0};
+  std::int64_t blocked_since_ms_{-1};
+  std::int64_t excused_at_ms_{0};
+  cas::TermRef excuse_action_{cas::kNoTerm};
+  Point2 blocked_at_{};
+  acl::BoundedText<96> blocked_text_{};
+  std::uint32_t excuses_{0};
+  std::uint32_t human_offers_{0};
+  std::uint32_t ways_cleared_{0};
   cas::RuleSelector selector_{cas::SelectorRule{&cas::intuitive_navigation_rule}};
 };
 

@@ -62,6 +62,9 @@ enum class PromptKind : std::uint8_t {
   kInfo = 6,          // show/say message `param`; ack when seen
   kCancelPrompt = 7,  // withdraw the prompt whose seq is `param`
 };
+// kInfo messages the Navigational Agent says (the Agenda's are 1..8, agenda_agent.hpp).
+inline constexpr std::uint16_t kInfoExcuseMe = 9;  // "excuse me", to whoever stands in the way
+
 enum class ReplyKind : std::uint8_t {
   kAck = 1,      // accepted / seen / yes
   kDone = 2,     // the requested action is finished

@@ -114,6 +114,10 @@ class Person {
   // The places file (for guide goals by index); optional when set_guide_path is used.
   void set_places(const Places* places) noexcept { places_ = places; }
   void set_door_opener(DoorOpener f) { door_opener_ = std::move(f); }
+  // What the chair's speaker says (info prompts), heard by whoever is near at
+  // once: the simulator lets people in the way step aside on "excuse me".
+  using Announcer = std::function<void(std::uint16_t message)>;
+  void set_announcer(Announcer f) { announcer_ = std::move(f); }
   void set_elevator_caller(ElevatorCaller f) { elevator_caller_ = std::move(f); }
   // The chair's pose in the map frame, as the person sees it (each step).
   void set_pose(const Pose2& p) noexcept { pose_ = p; }
@@ -176,6 +180,7 @@ class Person {
   devices::UserInputEmulator& module_;
   const Places* places_{nullptr};
   DoorOpener door_opener_;
+  Announcer announcer_;
   ElevatorCaller elevator_caller_;
   Pose2 pose_{};
   std::vector<Point2> path_;
