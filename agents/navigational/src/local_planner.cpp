@@ -161,7 +161,25 @@ planner::GridStatus LocalPlanner::plan(const world::GridView* map, const hal::La
   planner::GridStatus st = planner::GridStatus::kGoalBlocked;
   for (double ahead = cfg_.rejoin_ahead_m;
        ahead <= half * 2.0 && st == planner::GridStatus::kGoalBlocked; ahead += 0.3) {
-    const Point2 goal = route_point_ahead(route, route_count, pose, ahead, half - margin);
+    Point2 goal = route_point_ahead(route, route_count, pose, ahead, half - margin);
+    // The route's point may lie on what blocks it (at the window's edge the
+    // point stops moving on): the nearest free spot round it, 1 m at most.
+    for (int ring = 1; ring <= 10 && planner_.blocked_at(goal.x_m, goal.y_m); ++ring) {
+      bool found = false;
+      for (int dy = -ring; dy <= ring && !found; ++dy) {
+        for (int dx = -ring; dx <= ring && !found; ++dx) {
+          if (std::abs(dx) != ring && std::abs(dy) != ring) continue;
+          const Point2 q{goal.x_m + 0.1 * dx, goal.y_m + 0.1 * dy};
+          if (std::fabs(q.x_m - pose.x_m) > half - margin ||
+              std::fabs(q.y_m - pose.y_m) > half - margin)
+            continue;
+          if (!planner_.blocked_at(q.x_m, q.y_m)) {
+            goal = q;
+            found = true;
+          }
+        }
+      }
+    }
     st = planner_.plan(pose.x_m, pose.y_m, goal.x_m, goal.y_m, path_);
     if (st == planner::GridStatus::kGoalBlocked && ahead > cfg_.rejoin_ahead_m + 2.0) break;
   }
