@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -12,15 +14,20 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
+std::uint64_t rotl(std::uint64_t x, int k) noexcept {
+  return (x << k) | (x >> (64 - k));
+}
 
 }  // namespace
 
 const char* to_string(PoseQuality q) noexcept {
   switch (q) {
-    case PoseQuality::kNotLocalised: return "not-localised";
-    case PoseQuality::kUncertain: return "uncertain";
-    case PoseQuality::kGood: return "good";
+    case PoseQuality::kNotLocalised:
+      return "not-localised";
+    case PoseQuality::kUncertain:
+      return "uncertain";
+    case PoseQuality::kGood:
+      return "good";
   }
   return "not-localised";
 }
@@ -72,7 +79,9 @@ bool Mcl::configure(const world::GridView& grid, std::span<float> field,
   if (!grid.valid() || field.size() < grid.size()) return false;
   if (cfg.particles == 0 || cfg.particles > kMaxParticles || cfg.beams == 0 ||
       cfg.beams > kMaxBeamsUsed || !(cfg.sigma_hit_m > 0.0) || !(cfg.z_hit > 0.0) ||
-      !(cfg.z_rand > 0.0) || !(cfg.max_field_m > 0.0) || !(cfg.likelihood_exponent > 0.0)) {
+      !(cfg.z_rand > 0.0) || !(cfg.max_field_m > 0.0) || !(cfg.likelihood_exponent > 0.0) ||
+      !(cfg.roughening >= 0.0) || !(cfg.min_ess_fraction >= 0.0) ||
+      !(cfg.min_ess_fraction < cfg.resample_ess_fraction) || cfg.wide_stages == 0) {
     return false;
   }
   grid_ = grid;
@@ -86,55 +95,136 @@ bool Mcl::configure(const world::GridView& grid, std::span<float> field,
   rng_.seed(cfg.seed);
   n_ = cfg.particles;
 
-  // Two-pass chamfer distance transform (weights 1 and sqrt 2, in cells):
-  // within 8 % of the Euclidean distance, plenty for a 5 cm grid.
+  // Likelihood field: per cell, the log-likelihood of a beam ending in it, from
+  // the distance between the cell's centre and the wall SURFACE (the faces
+  // between occupied and free cells, where a beam stops), in free space and
+  // inside obstacles alike. So the field is symmetric about every face: the
+  // free cell and the wall cell either side of it both lie half a cell from
+  // it. (The field used to be the centre-to-centre distance to the nearest
+  // occupied cell: 0 over the whole wall and one cell next to it. It rated an
+  // endpoint beyond the face, anywhere inside a thick wall, better than one on
+  // the face, so each wall in view pulled the estimate towards itself; with
+  // the 270-degree field of view looking ahead the pulls summed to a bias of
+  // ~4 cm ahead along the heading, standing or moving.)
   const std::uint32_t w = grid.width;
   const std::uint32_t h = grid.height;
-  const float inf = std::numeric_limits<float>::max() / 4.0f;
-  const float diag = std::numbers::sqrt2_v<float>;
-  for (std::uint32_t r = 0; r < h; ++r) {
-    for (std::uint32_t c = 0; c < w; ++c) {
-      field_[static_cast<std::size_t>(r) * w + c] = grid.occupied(c, r) ? 0.0f : inf;
-    }
-  }
-  auto at = [&](std::uint32_t c, std::uint32_t r) -> float& {
-    return field_[static_cast<std::size_t>(r) * w + c];
-  };
-  for (std::uint32_t r = 0; r < h; ++r) {
-    for (std::uint32_t c = 0; c < w; ++c) {
-      float d = at(c, r);
-      if (c > 0) d = std::min(d, at(c - 1, r) + 1.0f);
-      if (r > 0) {
-        d = std::min(d, at(c, r - 1) + 1.0f);
-        if (c > 0) d = std::min(d, at(c - 1, r - 1) + diag);
-        if (c + 1 < w) d = std::min(d, at(c + 1, r - 1) + diag);
-      }
-      at(c, r) = d;
-    }
-  }
-  for (std::uint32_t rr = h; rr-- > 0;) {
-    for (std::uint32_t cc = w; cc-- > 0;) {
-      float d = at(cc, rr);
-      if (cc + 1 < w) d = std::min(d, at(cc + 1, rr) + 1.0f);
-      if (rr + 1 < h) {
-        d = std::min(d, at(cc, rr + 1) + 1.0f);
-        if (cc + 1 < w) d = std::min(d, at(cc + 1, rr + 1) + diag);
-        if (cc > 0) d = std::min(d, at(cc - 1, rr + 1) + diag);
-      }
-      at(cc, rr) = d;
-    }
-  }
-  // Cell distance -> log-likelihood of a beam ending there.
+  const double max_cells = cfg.max_field_m * inv_res_;
+  // Offsets beyond this are "far" (the distance is clipped anyway); a cell within
+  // the clip gets its seed through a neighbour within far_cells, so this is exact.
+  const std::int32_t far_cells =
+      static_cast<std::int32_t>(std::min(std::ceil(max_cells) + 4.0, 30000.0));
+  // Distance -> log-likelihood of a beam ending there.
   const double two_s2 = 2.0 * cfg.sigma_hit_m * cfg.sigma_hit_m;
   auto lp = [&](double d_m) {
     const double dd = std::min(d_m, cfg.max_field_m);
     return static_cast<float>(std::log(cfg.z_hit * std::exp(-dd * dd / two_s2) + cfg.z_rand));
   };
-  for (float& v : field_) v = lp(static_cast<double>(v) * grid.resolution_m);
+  for (int pass = 0; pass < 2; ++pass) {
+    // pass 0: seeds are the occupied cells, the free cells get their distance;
+    // pass 1: seeds are the free cells, the occupied cells get their depth.
+    const bool seeds_occupied = pass == 0;
+    transform(seeds_occupied, far_cells);
+    for (std::uint32_t r = 0; r < h; ++r) {
+      for (std::uint32_t c = 0; c < w; ++c) {
+        if (grid.occupied(c, r) == seeds_occupied) continue;  // a seed: not this pass's cell
+        float& slot = field_[static_cast<std::size_t>(r) * w + c];
+        const Offset o = load_offset(slot);
+        double d_cells = max_cells;
+        if (o.dx != kFarOffset) {
+          // Centre of this cell to the nearest point of the seed cell's square.
+          const double ex = std::max(std::abs(static_cast<double>(o.dx)) - 0.5, 0.0);
+          const double ey = std::max(std::abs(static_cast<double>(o.dy)) - 0.5, 0.0);
+          d_cells = std::min(std::sqrt(ex * ex + ey * ey), max_cells);
+        }
+        slot = lp(d_cells * grid.resolution_m);
+      }
+    }
+  }
   field_outside_ = lp(cfg.max_field_m);
   configured_ = true;
   initialised_ = false;
   return true;
+}
+
+Mcl::Offset Mcl::load_offset(float slot) noexcept {
+  std::uint32_t u = 0;
+  std::memcpy(&u, &slot, sizeof u);
+  return {static_cast<std::int16_t>(u & 0xFFFFu), static_cast<std::int16_t>(u >> 16)};
+}
+
+void Mcl::store_offset(float& slot, Offset o) noexcept {
+  const std::uint32_t u = static_cast<std::uint32_t>(static_cast<std::uint16_t>(o.dx)) |
+                          (static_cast<std::uint32_t>(static_cast<std::uint16_t>(o.dy)) << 16);
+  std::memcpy(&slot, &u, sizeof u);
+}
+
+void Mcl::transform(bool seeds_occupied, std::int32_t far_cells) noexcept {
+  // Vector propagation (Danielsson's 8SSEDT): every non-seed cell keeps the
+  // offset to its nearest seed, packed in its own field slot (two int16), so no
+  // extra storage; a seed's offset is (0, 0) without being stored. Two raster
+  // passes, each forward then back along the row. Near-exact (the rare
+  // misses are a fraction of a cell).
+  const std::int32_t w = static_cast<std::int32_t>(grid_.width);
+  const std::int32_t h = static_cast<std::int32_t>(grid_.height);
+  const Offset far{kFarOffset, kFarOffset};
+  auto is_seed = [&](std::int32_t c, std::int32_t r) {
+    return grid_.occupied(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r)) ==
+           seeds_occupied;
+  };
+  auto slot = [&](std::int32_t c, std::int32_t r) -> float& {
+    return field_[static_cast<std::size_t>(r) * grid_.width + static_cast<std::size_t>(c)];
+  };
+  auto offset = [&](std::int32_t c, std::int32_t r) -> Offset {
+    return is_seed(c, r) ? Offset{0, 0} : load_offset(slot(c, r));
+  };
+  auto norm2 = [](Offset o) {
+    return o.dx == kFarOffset
+               ? std::numeric_limits<std::int64_t>::max()
+               : static_cast<std::int64_t>(o.dx) * o.dx + static_cast<std::int64_t>(o.dy) * o.dy;
+  };
+  // Cell (c, r) takes neighbour (c + kx, r + ky)'s seed when it is nearer.
+  auto relax = [&](std::int32_t c, std::int32_t r, std::int32_t kx, std::int32_t ky) {
+    const std::int32_t nc = c + kx;
+    const std::int32_t nr = r + ky;
+    if (nc < 0 || nr < 0 || nc >= w || nr >= h) return;
+    const Offset n = offset(nc, nr);
+    if (n.dx == kFarOffset) return;
+    const std::int32_t dx = n.dx + kx;
+    const std::int32_t dy = n.dy + ky;
+    if (std::abs(dx) > far_cells || std::abs(dy) > far_cells) return;
+    const Offset cand{static_cast<std::int16_t>(dx), static_cast<std::int16_t>(dy)};
+    float& s = slot(c, r);
+    if (norm2(cand) < norm2(load_offset(s))) store_offset(s, cand);
+  };
+  for (std::int32_t r = 0; r < h; ++r) {
+    for (std::int32_t c = 0; c < w; ++c) {
+      if (!is_seed(c, r)) store_offset(slot(c, r), far);
+    }
+  }
+  for (std::int32_t r = 0; r < h; ++r) {
+    for (std::int32_t c = 0; c < w; ++c) {
+      if (is_seed(c, r)) continue;
+      relax(c, r, -1, 0);
+      relax(c, r, 0, -1);
+      relax(c, r, -1, -1);
+      relax(c, r, 1, -1);
+    }
+    for (std::int32_t c = w; c-- > 0;) {
+      if (!is_seed(c, r)) relax(c, r, 1, 0);
+    }
+  }
+  for (std::int32_t r = h; r-- > 0;) {
+    for (std::int32_t c = w; c-- > 0;) {
+      if (is_seed(c, r)) continue;
+      relax(c, r, 1, 0);
+      relax(c, r, 0, 1);
+      relax(c, r, 1, 1);
+      relax(c, r, -1, 1);
+    }
+    for (std::int32_t c = 0; c < w; ++c) {
+      if (!is_seed(c, r)) relax(c, r, -1, 0);
+    }
+  }
 }
 
 void Mcl::init(const Pose2& mean, double sigma_xy_m, double sigma_theta_rad) noexcept {
@@ -146,6 +236,7 @@ void Mcl::init(const Pose2& mean, double sigma_xy_m, double sigma_theta_rad) noe
     p_[i].weight = wgt;
   }
   initialised_ = n_ > 0;
+  wide_ = true;
 }
 
 void Mcl::predict(const Pose2& before, const Pose2& after) noexcept {
@@ -192,15 +283,17 @@ bool Mcl::correct(const hal::LaserScan& scan) noexcept {
     ++counters_.scans_rejected;
     return false;
   }
-  // The beams used, in the chair frame: endpoints of valid returns only (a
-  // "no return" says little in a likelihood field and is skipped).
+  // The beams used, in the chair frame: evenly spread over the whole scan
+  // (beam j of n at the centre of its 1/n of the field of view), endpoints of
+  // valid returns only (a "no return" says little in a likelihood field).
   std::array<double, kMaxBeamsUsed> bx{};
   std::array<double, kMaxBeamsUsed> by{};
   std::size_t used = 0;
-  const std::size_t stride = std::max<std::size_t>(1, scan.beam_count / cfg_.beams);
+  const std::size_t picks = std::min<std::size_t>(cfg_.beams, scan.beam_count);
   const double cl = std::cos(cfg_.laser_yaw_rad);
   const double sl = std::sin(cfg_.laser_yaw_rad);
-  for (std::size_t k = stride / 2; k < scan.beam_count && used < cfg_.beams; k += stride) {
+  for (std::size_t j = 0; j < picks; ++j) {
+    const std::size_t k = ((2 * j + 1) * scan.beam_count) / (2 * picks);
     const double range = static_cast<double>(scan.ranges_m[k]);
     if (!std::isfinite(range) || range < cfg_.min_range_m ||
         range >= static_cast<double>(scan.range_max_m)) {
@@ -219,27 +312,86 @@ bool Mcl::correct(const hal::LaserScan& scan) noexcept {
     return false;
   }
   ++counters_.corrections;
-  double max_lw = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n_; ++i) {
     Particle& q = p_[i];
     q.x_m += cfg_.jitter_xy_m * rng_.gaussian();
     q.y_m += cfg_.jitter_xy_m * rng_.gaussian();
     q.theta_rad = wrap_angle(q.theta_rad + cfg_.jitter_theta_rad * rng_.gaussian());
-    const double c = std::cos(q.theta_rad);
-    const double s = std::sin(q.theta_rad);
-    double sum = 0.0;
-    for (std::size_t b = 0; b < used; ++b) {
-      sum += static_cast<double>(
-          field_at(q.x_m + c * bx[b] - s * by[b], q.y_m + s * bx[b] + c * by[b]));
-    }
-    // Stored temporarily as a log weight.
-    q.weight = std::log(std::max(q.weight, 1e-300)) + cfg_.likelihood_exponent * sum;
-    max_lw = std::max(max_lw, q.weight);
   }
-  for (std::size_t i = 0; i < n_; ++i) p_[i].weight = std::exp(p_[i].weight - max_lw);
-  normalise();
+  // Progressive correction while the cloud is wide (after init, or while the
+  // last correction had to be tempered): the beams are applied in `stages`
+  // interleaved subsets, resampling (and roughening) between them, so the
+  // particles move towards the peak within one scan. The same particles x
+  // beams lookups as a single stage.
+  const std::size_t stages = wide_ ? std::clamp<std::size_t>(cfg_.wide_stages, 1, used / 3) : 1;
+  const double target = cfg_.min_ess_fraction * static_cast<double>(n_);
+  bool tempered = false;
+  for (std::size_t stage = 0; stage < stages; ++stage) {
+    // Per particle: the log prior weight (in p_.weight) and the subset's
+    // log-likelihood (in scratch_.weight, free until resample() runs).
+    for (std::size_t i = 0; i < n_; ++i) {
+      Particle& q = p_[i];
+      const double c = std::cos(q.theta_rad);
+      const double s = std::sin(q.theta_rad);
+      double sum = 0.0;
+      for (std::size_t b = stage; b < used; b += stages) {
+        sum += static_cast<double>(
+            field_at(q.x_m + c * bx[b] - s * by[b], q.y_m + s * bx[b] + c * by[b]));
+      }
+      q.weight = std::log(std::max(q.weight, 1e-300));
+      scratch_[i].weight = cfg_.likelihood_exponent * sum;
+    }
+    // Tempering: when the full likelihood would leave fewer than
+    // min_ess_fraction * particles effective (a cloud much wider than the
+    // likelihood), only the largest fraction beta of it that keeps them is
+    // applied (bisection), the rest dropped: the next scan brings it again.
+    // Resampling and roughening meanwhile fill the likely region with
+    // particles, so the cloud converges onto the likelihood's peak instead of
+    // collapsing onto the few best particles of the wide cloud.
+    if (apply_weights(1.0) < target) {
+      tempered = true;
+      ++counters_.tempered;
+      double lo = 0.0;
+      double hi = 1.0;
+      for (int it = 0; it < 8; ++it) {  // beta to 1/256
+        const double mid = 0.5 * (lo + hi);
+        if (apply_weights(mid) >= target) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
+      (void)apply_weights(lo);
+    }
+    for (std::size_t i = 0; i < n_; ++i) p_[i].weight = scratch_[i].x_m;
+    normalise();
+    if (stage + 1 < stages) resample();
+  }
+  wide_ = tempered;
   if (effective_sample_size() < cfg_.resample_ess_fraction * static_cast<double>(n_)) resample();
   return true;
+}
+
+double Mcl::apply_weights(double beta) noexcept {
+  // Normalised weights for log prior + beta * log-likelihood, into scratch_.x_m;
+  // returns their effective sample size.
+  double max_lw = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n_; ++i) {
+    max_lw = std::max(max_lw, p_[i].weight + beta * scratch_[i].weight);
+  }
+  double total = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double w = std::exp(p_[i].weight + beta * scratch_[i].weight - max_lw);
+    scratch_[i].x_m = w;
+    total += w;
+  }
+  if (!(total > 0.0) || !std::isfinite(total)) return 0.0;
+  double sq = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    scratch_[i].x_m /= total;
+    sq += scratch_[i].x_m * scratch_[i].x_m;
+  }
+  return sq > 0.0 ? 1.0 / sq : 0.0;
 }
 
 void Mcl::normalise() noexcept {
@@ -259,8 +411,43 @@ double Mcl::effective_sample_size() const noexcept {
   return sq > 0.0 ? 1.0 / sq : 0.0;
 }
 
+Pose2 Mcl::weighted_mean() const noexcept {
+  // Weighted; theta about its circular mean.
+  double mx = 0.0;
+  double my = 0.0;
+  double sc = 0.0;
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    mx += p_[i].weight * p_[i].x_m;
+    my += p_[i].weight * p_[i].y_m;
+    sc += p_[i].weight * std::cos(p_[i].theta_rad);
+    ss += p_[i].weight * std::sin(p_[i].theta_rad);
+  }
+  return {mx, my, std::atan2(ss, sc)};
+}
+
 void Mcl::resample() noexcept {
   ++counters_.resamples;
+  // The cloud's spread before resampling (weighted; theta about its circular
+  // mean): the roughening below scales with it.
+  const Pose2 mean = weighted_mean();
+  const double mx = mean.x_m;
+  const double my = mean.y_m;
+  const double mt = mean.theta_rad;
+  // Covariance, lower triangle: xx, yx, yy, tx, ty, tt.
+  double cxx = 0.0, cyx = 0.0, cyy = 0.0, ctx = 0.0, cty = 0.0, ctt = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double w = p_[i].weight;
+    const double dx = p_[i].x_m - mx;
+    const double dy = p_[i].y_m - my;
+    const double dt = wrap_angle(p_[i].theta_rad - mt);
+    cxx += w * dx * dx;
+    cyx += w * dy * dx;
+    cyy += w * dy * dy;
+    ctx += w * dt * dx;
+    cty += w * dt * dy;
+    ctt += w * dt * dt;
+  }
   const double step = 1.0 / static_cast<double>(n_);
   const double r = rng_.uniform() * step;
   double c = p_[0].weight;
@@ -275,22 +462,45 @@ void Mcl::resample() noexcept {
     scratch_[m].weight = step;
   }
   for (std::size_t m = 0; m < n_; ++m) p_[m] = scratch_[m];
+  // Roughening (a regularised particle filter): each copy moves by a normal
+  // draw of roughening^2 times the cloud's covariance, so the copies of a few
+  // winners spread over the region they stand for instead of staying stacked
+  // on the winners. Without it a cloud that has collapsed a few centimetres off
+  // (the best of a wide initial cloud) only moves by the small fixed jitter
+  // while the chair stands; with it the filter keeps following the likelihood
+  // peak. The jitter scales with the spread: wide clouds explore, a converged
+  // one hardly moves.
+  const double k = cfg_.roughening;
+  if (!(k > 0.0)) return;
+  // Cholesky of the covariance (regularised: a collapsed cloud is singular).
+  const double eps = 1e-12;
+  const double l11 = std::sqrt(std::max(cxx, 0.0) + eps);
+  const double l21 = cyx / l11;
+  const double l22 = std::sqrt(std::max(cyy - l21 * l21, 0.0) + eps);
+  const double l31 = ctx / l11;
+  const double l32 = (cty - l31 * l21) / l22;
+  const double l33 = std::sqrt(std::max(ctt - l31 * l31 - l32 * l32, 0.0) + eps);
+  const double cap_xy = cfg_.roughening_max_xy_m;
+  const double cap_t = cfg_.roughening_max_theta_rad;
+  for (std::size_t m = 0; m < n_; ++m) {
+    const double e1 = rng_.gaussian();
+    const double e2 = rng_.gaussian();
+    const double e3 = rng_.gaussian();
+    const double jx = std::clamp(k * l11 * e1, -cap_xy, cap_xy);
+    const double jy = std::clamp(k * (l21 * e1 + l22 * e2), -cap_xy, cap_xy);
+    const double jt = std::clamp(k * (l31 * e1 + l32 * e2 + l33 * e3), -cap_t, cap_t);
+    p_[m].x_m += jx;
+    p_[m].y_m += jy;
+    p_[m].theta_rad = wrap_angle(p_[m].theta_rad + jt);
+  }
 }
 
 PoseEstimate Mcl::estimate() const noexcept {
   PoseEstimate e;
   if (!initialised_) return e;
-  double mx = 0.0;
-  double my = 0.0;
-  double sc = 0.0;
-  double ss = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    mx += p_[i].weight * p_[i].x_m;
-    my += p_[i].weight * p_[i].y_m;
-    sc += p_[i].weight * std::cos(p_[i].theta_rad);
-    ss += p_[i].weight * std::sin(p_[i].theta_rad);
-  }
-  e.pose = {mx, my, std::atan2(ss, sc)};
+  e.pose = weighted_mean();
+  const double mx = e.pose.x_m;
+  const double my = e.pose.y_m;
   for (std::size_t i = 0; i < n_; ++i) {
     const double dx = p_[i].x_m - mx;
     const double dy = p_[i].y_m - my;

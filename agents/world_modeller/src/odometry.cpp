@@ -9,6 +9,9 @@ namespace marca::agents::world_modeller {
 
 double wrap_angle(double a_rad) noexcept {
   if (!std::isfinite(a_rad)) return 0.0;
+  // Already in (-pi, pi]: the common case in the filter's inner loops, and
+  // std::remainder is slow.
+  if (a_rad > -std::numbers::pi && a_rad <= std::numbers::pi) return a_rad;
   double a = std::remainder(a_rad, 2.0 * std::numbers::pi);
   if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
   return a;

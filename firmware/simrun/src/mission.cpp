@@ -203,14 +203,6 @@ class Mission {
       const agents::world_modeller::PoseEstimate est = tm.world_modeller().pose();
       if (est.quality != agents::world_modeller::PoseQuality::kNotLocalised)
         sample_localisation(est.pose.x_m, est.pose.y_m, est.pose.theta_rad);
-      if (static FILE* dbg = std::getenv("MARCA_LOC_DUMP") ? std::fopen(std::getenv("MARCA_LOC_DUMP"), "w") : nullptr; dbg) {  // TEMP-LOC-DUMP
-        const sim::Pose2 tr = sim_->world.pose();
-        const sim::Twist tw = sim_->world.twist();
-        const auto& od = tm.world_modeller().odometry_pose();
-        std::fprintf(dbg, "%.3f %.4f %.4f %.4f %.4f %.4f %.4f %d %.4f %.4f %.4f %.4f %.4f %.4f %.4f\n", to_s(t), tr.x_m, tr.y_m, tr.theta_rad,
-                     est.pose.x_m, est.pose.y_m, est.pose.theta_rad, static_cast<int>(est.quality),
-                     std::sqrt(est.var_x_m2), std::sqrt(est.var_y_m2), tw.vx_mps, tw.wz_rad_s, od.x_m, od.y_m, od.theta_rad);
-      }
       // The planner lane, between cycles: deterministic in lockstep (marca-fw
       // gives it a thread of its own).
       {

@@ -3,6 +3,7 @@
 // a chair that turns wheel commands into accumulated wheel angles.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -77,7 +78,9 @@ inline void fill_places(world::WorldModel& m) {
   (void)m.doors.add(d, m.places);
 }
 
-// The laser: 541 beams over 270 degrees, 0.5 degree apart, 8 m.
+// The laser: 541 beams over 270 degrees, 0.5 degree apart, 8 m. A beam ends on
+// the face of the first occupied cell (1 cm steps, then bisection to 1e-6 m),
+// as a real laser and the simulator's grid caster do.
 inline hal::LaserScan cast(const world::GridView& g, const Pose2& chair, std::uint32_t seq,
                            double laser_x_m = 0.45) {
   hal::LaserScan s;
@@ -97,7 +100,15 @@ inline hal::LaserScan cast(const world::GridView& g, const Pose2& chair, std::ui
       std::uint32_t row = 0;
       if (!g.to_cell(l.x_m + t * std::cos(a), l.y_m + t * std::sin(a), c, row)) break;
       if (g.occupied(c, row)) {
-        r = t;
+        double lo = std::max(t - 0.01, 0.0);  // free (or the start)
+        double hi = t;                        // occupied
+        for (int it = 0; it < 14; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          const bool in = g.to_cell(l.x_m + mid * std::cos(a), l.y_m + mid * std::sin(a), c, row) &&
+                          g.occupied(c, row);
+          (in ? hi : lo) = mid;
+        }
+        r = hi;
         break;
       }
     }

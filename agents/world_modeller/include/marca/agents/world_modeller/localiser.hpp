@@ -22,23 +22,41 @@ inline constexpr std::size_t kMaxBeamsUsed = 90;
 
 struct MclConfig {
   std::size_t particles{300};
-  std::size_t beams{40};          // beams used per correction, evenly spread
-  double sigma_hit_m{0.08};       // endpoint distance noise of the likelihood field
-  double z_hit{0.85};             // mixture weight of the hit model
-  double z_rand{0.15};            // weight of random returns (people, closed doors, chair parts)
-  double max_field_m{1.0};        // distances beyond are clipped (field built once)
+  // Beams used per correction, evenly spread over the scan. 60: with 40 the
+  // first scans after init left the estimate up to 10 cm off in some maps.
+  std::size_t beams{60};
+  double sigma_hit_m{0.08};  // endpoint distance noise of the likelihood field
+  double z_hit{0.85};        // mixture weight of the hit model
+  double z_rand{0.15};       // weight of random returns (people, closed doors, chair parts)
+  double max_field_m{1.0};   // distances beyond are clipped (field built once)
   // Exponent on the beam product: beams are not independent, the full product
   // makes the weights so peaked that one particle wins every resample.
   double likelihood_exponent{0.3};
-  // Motion noise (Thrun's odometry model): rot<-rot, rot<-trans, trans<-trans, trans<-rot.
-  double alpha_rot_rot{0.10};
-  double alpha_rot_trans{0.05};   // rad per m
-  double alpha_trans_trans{0.10};
-  double alpha_trans_rot{0.05};   // m per rad
+  // Motion noise (Thrun's odometry model): rot<-rot, rot<-trans, trans<-trans,
+  // trans<-rot (variances per squared motion). sqrt(0.02) = 14 % of the
+  // translation per scan, sqrt(0.05) = 22 % of the rotation: several times a
+  // wheelchair's odometry error on a hard floor; the former 0.10 (32 %) let the
+  // cloud slide along corridors, where the laser says little about that axis.
+  double alpha_rot_rot{0.05};
+  double alpha_rot_trans{0.02};  // rad^2 per m^2
+  double alpha_trans_trans{0.02};
+  double alpha_trans_rot{0.02};  // m^2 per rad^2
   // Jitter added on every correction, also when standing (keeps diversity).
   double jitter_xy_m{0.004};
   double jitter_theta_rad{0.003};
   double resample_ess_fraction{0.5};  // resample when ESS < fraction * particles
+  // Roughening on resampling: each copy moves by N(0, roughening^2 * the
+  // cloud's covariance), each component capped (0 = off).
+  double roughening{0.3};
+  double roughening_max_xy_m{0.05};
+  double roughening_max_theta_rad{0.05};
+  // Tempering: a correction (stage) applies only as much of its likelihood
+  // as keeps this fraction of the particles effective; < resample_ess_fraction.
+  double min_ess_fraction{0.2};
+  // While the cloud is wide (after init, and after a tempered correction) a
+  // scan is applied in this many interleaved beam subsets, resampling between
+  // them: same cost as one pass (particles x beams lookups).
+  std::size_t wide_stages{6};
   double min_range_m{0.05};
   // Laser mounting in the chair frame.
   double laser_x_m{0.45};
@@ -81,8 +99,9 @@ class Rng {
 struct MclCounters {
   std::uint32_t corrections{0};
   std::uint32_t resamples{0};
-  std::uint32_t degenerate{0};   // every weight underflowed: weights reset to uniform
+  std::uint32_t degenerate{0};  // every weight underflowed: weights reset to uniform
   std::uint32_t scans_rejected{0};
+  std::uint32_t tempered{0};  // corrections that applied only part of the likelihood
 };
 
 class Mcl {
@@ -115,8 +134,20 @@ class Mcl {
     double theta_rad{0.0};
     double weight{0.0};
   };
+  // Distance transform scratch: the offset to the nearest seed, kept in a
+  // field slot during configure (see transform()).
+  struct Offset {
+    std::int16_t dx{0};
+    std::int16_t dy{0};
+  };
+  static constexpr std::int16_t kFarOffset = 0x7FFF;
+  static Offset load_offset(float slot) noexcept;
+  static void store_offset(float& slot, Offset o) noexcept;
+  void transform(bool seeds_occupied, std::int32_t far_cells) noexcept;
+  double apply_weights(double beta) noexcept;
   void resample() noexcept;
   void normalise() noexcept;
+  [[nodiscard]] Pose2 weighted_mean() const noexcept;
 
   world::GridView grid_{};
   std::span<float> field_{};
@@ -133,6 +164,7 @@ class Mcl {
   Rng rng_{};
   bool configured_{false};
   bool initialised_{false};
+  bool wide_{false};  // the next correction is progressive (see correct())
   MclCounters counters_{};
 };
 
