@@ -64,21 +64,24 @@ void expect_arrived_safely(const std::string& world, const WorldRun& r) {
   const nlohmann::json& s = r.s;
   ASSERT_TRUE(s.is_object()) << world << ": no summary";
   const nlohmann::json& loc = s["localisation"];
-  std::printf("| %s | %s | %.1f s | %.1f m | %.2f m | %d | %.3f m | %.3f m |\n", world.c_str(),
-              s["arrived"].get<bool>() ? "yes" : "no", s["sim_time_s"].get<double>(),
+  // world | arrived | time | distance | min clearance | collisions | planner (longest step, wall
+  // clock) | localisation max | rms
+  std::printf("| %s | %s | %.1f s | %.1f m | %.2f m | %d | %.1f ms | %.3f m | %.3f m |\n",
+              world.c_str(), s["arrived"].get<bool>() ? "yes" : "no", s["sim_time_s"].get<double>(),
               s["distance_m"].get<double>(), s["min_clearance_m"].get<double>(),
-              s["collisions"].get<int>(), loc["max_error_m"].get<double>(),
-              loc["rms_error_m"].get<double>());
+              s["collisions"].get<int>(), s["navigation"]["planner_max_ms"].get<double>(),
+              loc["max_error_m"].get<double>(), loc["rms_error_m"].get<double>());
   ::testing::Test::RecordProperty("arrived", s["arrived"].get<bool>() ? "yes" : "no");
   ::testing::Test::RecordProperty("loc_max_m", std::to_string(loc["max_error_m"].get<double>()));
   EXPECT_TRUE(s["arrived"].get<bool>()) << world << ": " << s["stop_reason"];
   EXPECT_EQ(s["collisions"].get<int>(), 0) << world << ": " << s["collision_events"].dump();
   EXPECT_TRUE(s["agents"]["healthy"].get<bool>()) << world;
   EXPECT_GT(s["min_clearance_m"].get<double>(), 0.0) << world;
-  // The particle filter follows the chair on a SLAM map (no measured bound
-  // here beyond "localised all the way": the figures are in the table).
+  // The particle filter keeps the pose error under 10 cm over the whole
+  // mission on a noisy SLAM map, at every cycle its estimate is used.
   EXPECT_GT(loc["samples"].get<int>(), 1000) << world;
-  EXPECT_LT(loc["rms_error_m"].get<double>(), 0.10) << world;
+  EXPECT_LT(loc["max_error_m"].get<double>(), 0.10) << world;
+  EXPECT_LT(loc["rms_error_m"].get<double>(), 0.05) << world;
 }
 
 TEST(RealWorld, TheWardsCorridorIsDrivenPastTheCartAndTheBed) {
