@@ -36,7 +36,7 @@ if(TARGET marca::experiment)
   target_link_libraries(marca PRIVATE marca::experiment)
   target_compile_definitions(marca PRIVATE MARCA_HAVE_EXPERIMENT=1)
 endif()
-target_link_libraries(marca PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(marca PRIVATE marca::version CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 # Link every MARCA library the tree provides (each folder adds its own).
 foreach(lib marca::rt marca::acl marca::hal_api marca::can marca::canopen marca::devices
             marca::sniff marca::agents marca::canhal marca::controller marca::sim

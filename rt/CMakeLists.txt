@@ -14,3 +14,4 @@ target_link_libraries(marca_rt PUBLIC Threads::Threads)
 marca_defaults(marca_rt STRICT)
 
 add_subdirectory(acl)
+add_subdirectory(version)

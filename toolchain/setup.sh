@@ -8,7 +8,7 @@ PACKAGES=(
   cmake ninja-build g++ clang libclang-rt-14-dev pkg-config clang-format clang-tidy
   # libraries
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libboost-dev
-  libeigen3-dev libode-dev libyaml-cpp-dev libpng-dev
+  libeigen3-dev libode-dev libyaml-cpp-dev libpng-dev libsystemd-dev
   # CAN and timing tools used by tests and scripts
   can-utils rt-tests user-mode-linux kmod iproute2 tshark python3 python3-canmatrix
   # plots

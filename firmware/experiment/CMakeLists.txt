@@ -15,6 +15,7 @@ add_library(marca_experiment
 )
 add_library(marca::experiment ALIAS marca_experiment)
 target_include_directories(marca_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(marca_experiment PRIVATE marca::version)
 target_link_libraries(marca_experiment
   PUBLIC marca::sim_runner marca::learning marca::cas marca::sim CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE Threads::Threads)

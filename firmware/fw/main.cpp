@@ -9,15 +9,19 @@
 #include <time.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "marca/version.hpp"
 #include "marca/controller/bus_recorder.hpp"
 #include "marca/controller/config_file.hpp"
 #include "marca/controller/controller.hpp"
+#include "marca/controller/service.hpp"
 #include "marca/hal/can/socketcan.hpp"
 #include "marca/hal/canhal/can_hal.hpp"
 #include "marca/rt/clock.hpp"
@@ -127,6 +131,7 @@ int main(int argc, char** argv) {
       "disabled) and every node is put in NMT pre-operational; recordings are flushed and the\n"
       "timing report and counters are printed. Exit codes: 0 clean shutdown, 1 the bus or the\n"
       "chair could not be brought up, 2 bad arguments or configuration. See docs/deploy.md."};
+  app.set_version_flag("--version", "marca-fw " + std::string(marca::version::text()));
   std::string iface;
   std::string config_path;
   std::string candump_path;
@@ -238,12 +243,19 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGHUP, &sa, nullptr);  // a dropped ssh session gets the graceful quick stop too
 
+  // Under systemd (Type=notify): STATUS= lines, READY=1 after the bring-up,
+  // WATCHDOG=1 from the feeder thread. Elsewhere every call is a no-op.
+  static marca::controller::ServiceNotifier notifier;
+  static marca::rt::WatchdogGate gate;  // the loop pets it; the feeder passes it on
+  const std::string mode_word = cfg.mode == marca::controller::FirmwareMode::kMarca ? "marca" : "joystick";
+
   marca::hal::can::SocketCanPort port;
   marca::hal::can::SocketCanOptions opts{};
   opts.interface = iface;
   opts.fd = port_fd;
   if (!port.open(opts, error)) {
     std::fprintf(stderr, "marca-fw: cannot open the CAN bus: %s\n", error.c_str());
+    (void)notifier.status("mode " + mode_word + ": cannot open the CAN bus: " + error);
     return kExitBringUp;
   }
 
@@ -256,7 +268,7 @@ int main(int argc, char** argv) {
   static marca::rt::MonotonicClock clock;
   static marca::hal::canhal::CanHal hal(port, clock, cfg.layout);
   if (recorder.recording()) hal.set_tap(&recorder);
-  static marca::controller::Controller controller(hal, clock, cfg.controller);
+  static marca::controller::Controller controller(hal, clock, cfg.controller, &gate);
   if (chair_team != nullptr) controller.set_planner(chair_team.get());
   recorder.set_safety_source(&controller);
   recorder.start(&hal);
@@ -270,10 +282,14 @@ int main(int argc, char** argv) {
   std::printf("%s\n", mode_line.c_str());
   std::fflush(stdout);
 
+  // The bring-up (NMT, SDO configuration, drive enable) takes up to 10 s: the
+  // start timeout is extended for it rather than the watchdog petted from here.
+  (void)notifier.extend_timeout(15'000'000, "mode " + mode_word + ": bring-up (NMT, drive configuration)");
   const marca::hal::LifecycleResult started = controller.start();
   if (!started.ok) {
     std::fprintf(stderr, "marca-fw: bring-up failed: %.*s\n",
                  static_cast<int>(started.reason.size()), started.reason.data());
+    (void)notifier.status("mode " + mode_word + ": bring-up failed: " + std::string(started.reason));
     (void)hal.deactivate();
     recorder.stop();
     print_counters(hal, controller, recorder, port);
@@ -287,16 +303,31 @@ int main(int argc, char** argv) {
   }
   std::printf("marca-fw: %.*s; SIGTERM, SIGINT or SIGHUP stops\n",
               static_cast<int>(started.reason.size()), started.reason.data());
+  (void)notifier.ready("mode " + mode_word + ": running (" + std::string(started.reason) + ")");
+  // WATCHDOG=1 at half of WatchdogSec, only while the loop's supervision is OK
+  // and its cycles advance (the gate counts its pets).
+  const auto feed_every = std::chrono::milliseconds(
+      notifier.watchdog_usec() > 0 ? std::max<std::uint64_t>(notifier.watchdog_usec() / 2000U, 20U) : 500U);
+  marca::controller::WatchdogFeeder feeder(gate, feed_every, [] { (void)notifier.watchdog(); });
+  if (notifier.enabled() && notifier.watchdog_usec() > 0) {
+    feeder.start();
+    std::printf("marca-fw: systemd watchdog fed every %lld ms while supervision is OK\n",
+                static_cast<long long>(feed_every.count()));
+  }
   std::fflush(stdout);
 
   const std::uint64_t cycles = controller.run(g_stop, max_cycles == 0 ? UINT64_MAX : max_cycles);
   if (chair_team != nullptr)
     chair_team->stop_threads();  // the loop has stopped: join the planner, log, saver
 
+  feeder.stop();
+  (void)notifier.stopping("mode " + mode_word + ": stopping (quick stop, drives disabled)");
   const marca::hal::LifecycleResult stopped = controller.stop();
   std::printf("marca-fw: %llu cycles; %.*s\n", static_cast<unsigned long long>(cycles),
               static_cast<int>(stopped.reason.size()), stopped.reason.data());
   recorder.stop();
+  std::printf("marca-fw %.*s\n", static_cast<int>(marca::version::text().size()),
+              marca::version::text().data());
   std::printf("%s\n", cfg.mode == marca::controller::FirmwareMode::kMarca ? "mode marca"
                                                                           : mode_line.c_str());
   std::printf("%s", marca::rt::format_text(controller.timing_report()).c_str());

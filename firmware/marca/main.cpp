@@ -2,6 +2,7 @@
 // ACL streams, measure executive jitter, sniff the CAN bus, run the simulator.
 #include <cstdio>
 
+#include "marca/version.hpp"
 #include "command.hpp"
 
 namespace marca::cli {
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
       "marca: host tools for the MARCA robotic-wheelchair controller.\n"
       "Run 'marca SUBCOMMAND --help' for the options of each subcommand."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "marca 0.1.0");
+  app.set_version_flag("--version", "marca " + std::string(marca::version::text()));
 
   marca::cli::Context ctx;
   marca::cli::add_demo_command(app, ctx);

@@ -20,7 +20,7 @@ target_include_directories(marca_sim_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(marca_sim_runner
   PUBLIC marca::controller marca::team marca::seqdiag marca::canhal marca::sim marca::sim_devices marca::sim_human marca::can
          marca::rt marca::acl
-  PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE marca::version nlohmann_json::nlohmann_json Threads::Threads)
 # Where the shipped scenarios and the plot script are found when the
 # executable's own location does not lead to them (an installed binary).
 target_compile_definitions(marca_sim_runner PRIVATE MARCA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

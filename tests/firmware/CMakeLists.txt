@@ -17,6 +17,23 @@ if(TARGET marca-fw)
   endif()
 endif()
 
+# marca-fw under systemd: sd_notify, the watchdog feeder, and the unit file.
+if(TARGET marca-fw AND TARGET marca::service)
+  marca_add_gtest(marca_service_test SOURCES service_test.cpp LIBS marca::service)
+  if(TARGET marca_service_test)
+    target_compile_definitions(marca_service_test PRIVATE MARCA_FW_PATH="$<TARGET_FILE:marca-fw>")
+    add_dependencies(marca_service_test marca-fw)
+  endif()
+  find_program(SYSTEMD_ANALYZE systemd-analyze)
+  if(SYSTEMD_ANALYZE)
+    # The shipped unit, with ExecStart pointing at this build's marca-fw.
+    add_test(NAME SystemdUnitVerifies
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${CMAKE_SOURCE_DIR}/firmware/deploy/marca-fw.service
+              $<TARGET_FILE:marca-fw> ${SYSTEMD_ANALYZE})
+    set_tests_properties(SystemdUnitVerifies PROPERTIES TIMEOUT 60)
+  endif()
+endif()
+
 # marca-fw end to end over kernel SocketCAN, inside user-mode Linux (the host
 # kernel may have no CAN): ctest sees one test, MarcaFwUml; 77 (no UML) = skip.
 if(TARGET marca-fw AND NOT MARCA_FAST_TESTS_ONLY)

@@ -60,6 +60,15 @@ TEST(MarcaFwCli, HelpExplainsEveryOptionAndExitsZero) {
   }
 }
 
+TEST(MarcaFwCli, VersionNamesTheProjectVersionAndTheSource) {
+  // CMake's project() number, then `git describe` of the tree it was built
+  // from, or "not built from git" for a tarball.
+  const Outcome r = run("--version");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("marca-fw 0.1.0 (", 0), 0U) << r.out;
+  EXPECT_TRUE(has(r, "(git ") || has(r, "(not built from git)")) << r.out;
+}
+
 TEST(MarcaFwCli, BadArgumentsExitTwoWithAMessage) {
   struct Case {
     const char* args;

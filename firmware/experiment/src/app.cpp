@@ -1,4 +1,5 @@
 // The experiment command's job (app.hpp): files, plots, report, progress.
+#include "marca/version.hpp"
 #include "marca/experiment/app.hpp"
 
 #include <unistd.h>
@@ -99,6 +100,7 @@ int finish_outputs(const ExperimentConfig& cfg, const std::vector<ShardFile>& sh
     std::fprintf(stderr, "marca experiment: %s\n", err.c_str());
     return 2;
   }
+  results["version"] = std::string(marca::version::text());
   if (!write_json(cfg.out_dir + "/results.json", results, err)) {
     std::fprintf(stderr, "marca experiment: %s\n", err.c_str());
     return 1;

@@ -1,4 +1,5 @@
 // Output formatting and the gnuplot call.
+#include "marca/version.hpp"
 #include "marca/simrun/outputs.hpp"
 
 #include <sys/wait.h>
@@ -55,6 +56,7 @@ std::string format_acl_line(double t_s, std::string_view fipa) {
 
 std::string format_summary_json(const MissionSummary& s) {
   nlohmann::ordered_json j;
+  j["version"] = std::string(marca::version::text());
   j["scenario"] = s.scenario;
   j["mode"] = s.mode;
   j["seed"] = s.seed;

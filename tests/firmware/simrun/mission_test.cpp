@@ -77,6 +77,8 @@ TEST(SimRunner, DefaultMissionArrivesWithoutCollisions) {
   EXPECT_EQ(s["agents"]["task_facts_left"], 0) << s["agents"].dump();
   EXPECT_TRUE(s.contains("human_interventions"));
   EXPECT_TRUE(s.contains("min_clearance_m"));
+  // Which build made it: the project's version and the tree's git description.
+  EXPECT_EQ(s["version"].get<std::string>().rfind("0.1.0 (", 0), 0U) << s["version"];
   const std::string csv = slurp(dir + "/trajectory.csv");
   EXPECT_EQ(csv.rfind("t_s,x_m,y_m,theta_rad,v_mps,w_rad_s,skill,min_range_m\n", 0), 0u);
   EXPECT_NE(csv.find(",deliberative,"), std::string::npos);
