@@ -48,3 +48,17 @@ drives:
   tpdo_timeout_ms: 250        # TPDO1 age that makes a drive untrusted
 joystick:
   timeout_ms: 250             # no frame for this long: joystick not alive
+
+# The devices' liveness inside user-mode Linux: its one-CPU guest has been seen
+# to run `marca chair` 309 ms late right after a marca-fw restart (the laser's
+# heartbeat "lost" at a 300 ms limit, the chair latched stopped, a SitlUml
+# kill-9 trial never moved again). The laser, BMS and joystick get 600 ms
+# here; the drives keep 300 ms (their heartbeats are what the kill and freeze
+# figures are about). On the chair: 300 ms, firmware/config/default.yaml.
+nodes:
+  laser:    {heartbeat_timeout_ms: 600}
+  bms:      {heartbeat_timeout_ms: 600}
+  joystick: {heartbeat_timeout_ms: 600}
+safety:
+  laser_stale_ms: 600
+  joystick_stale_ms: 600
