@@ -32,11 +32,12 @@ struct WorldRun {
   std::vector<Sample> path;
 };
 
-WorldRun run_world(const std::string& world) {
+// One shipped scenario in lockstep; its summary.json (and the out folder).
+WorldRun run_scenario(const std::string& name) {
   marca::simrun::MissionOptions o;
-  o.scenario_path = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/realworld_" + world + ".yaml";
+  o.scenario_path = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml";
   const fs::path dir =
-      fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) / world;
+      fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) / name;
   fs::remove_all(dir);
   o.out_dir = dir.string();
   o.quiet = true;
@@ -49,6 +50,13 @@ WorldRun run_world(const std::string& world) {
   std::stringstream ss;
   ss << in.rdbuf();
   out.s = nlohmann::json::parse(ss.str(), nullptr, false);
+  return out;
+}
+
+WorldRun run_world(const std::string& world) {
+  WorldRun out = run_scenario("realworld_" + world);
+  const fs::path dir = fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) /
+                       ("realworld_" + world);
   std::ifstream csv(dir / "trajectory.csv");
   std::string line;
   std::getline(csv, line);  // header
@@ -134,26 +142,6 @@ TEST(RealWorld, TheHospitalFloorIsCrossedFromWingToWing) {
 // a corridor, a person walking against the chair, a cart left in a doorway.
 
 namespace {
-
-WorldRun run_scenario(const std::string& name) {
-  marca::simrun::MissionOptions o;
-  o.scenario_path = std::string(MARCA_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml";
-  const fs::path dir =
-      fs::temp_directory_path() / ("marca_realworld_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  o.out_dir = dir.string();
-  o.quiet = true;
-  o.progress = false;
-  o.plot = false;
-  const marca::simrun::MissionResult r = marca::simrun::run_mission(o);
-  EXPECT_EQ(r.exit_code, 0) << r.error;
-  WorldRun out;
-  std::ifstream in(dir / "summary.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  out.s = nlohmann::json::parse(ss.str(), nullptr, false);
-  return out;
-}
 
 TEST(NotInTheMap, APersonStandingInTheCorridorWithRoomBesideIsPassedWithoutAsking) {
   // corridor-1 is 1.8 m wide; the person leaves 1.0 m: the footprint fits.
